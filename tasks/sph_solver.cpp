@@ -1,6 +1,20 @@
-// The SPH solver: rebuilds of the cell tree, the step's task graph, and the task bodies. The
-// bodies call the neighbour loops (src/traversal) with the pair functions of
+// The SPH solver: rebuilds of the cell tree, the task graph of each step, and the task bodies.
+// The bodies call the neighbour loops (src/traversal) with the pair functions of
 // src/physics/hydro; every task writes only the particles of its own task cell.
+//
+// Time integration (docs/physics.md, "Individual time steps"): every particle steps on the
+// integer timeline in its own power-of-two bin with kick-drift-kick. A step of the solver goes
+// to the earliest end of a particle's step, `now`. The cells holding particles whose step ends
+// at `now` are active; they and their neighbour cells are drifted to `now` (lazily: a cell
+// nobody reads stays where it was); the active particles get densities and forces, the second
+// half kick of the step that ended, a new bin, and the first half kick of the next step.
+// Velocities and energies of every particle are predicted from the kicked values,
+//   v(t) = v_kicked + a (t - t_mid),  t_mid = (t_begin + t_end) / 2,
+// so an inactive neighbour is read at the current time without being touched.
+// The time-step limiter (Saitoh & Makino 2009): an active particle's bin is at most 2 above
+// its neighbours' smallest, and a sleeping neighbour whose bin is more than 2 above an active
+// particle's new bin is woken: its step is cut to end at the active particle's next step end,
+// with its kick corrected (the half kick it got was for the longer step).
 #include "tasks/sph_solver.hpp"
 
 #include <tbb/parallel_for.h>
@@ -23,12 +37,8 @@ namespace {
 
 namespace kinds = task_kinds;
 
-constexpr std::uint32_t bit(int kind) { return 1u << kind; }
-constexpr std::uint32_t all_kinds = (1u << kinds::count) - 1u;
-constexpr std::uint32_t density_kinds =
-    bit(kinds::index<kinds::ComputeDensity>) | bit(kinds::index<kinds::FinishDensity>);
-constexpr std::uint32_t force_kinds =
-    bit(kinds::index<kinds::ComputeForce>) | bit(kinds::index<kinds::ComputeTimeStep>);
+template <class Kind>
+constexpr int kind_of = kinds::index<Kind>;
 
 // What a task cell found during a step; read after the graph in cell order, so messages and
 // the first error do not depend on scheduling.
@@ -36,19 +46,50 @@ struct CellReport {
   std::string error;
   std::vector<std::string> warnings;
   bool tree_limited = false;  // some h wanted to grow beyond what the tree was built for
-  double dt_min = INFINITY;
-  std::size_t dt_particle = 0;
   std::uint64_t interactions = 0;
+  std::uint64_t active = 0, woken = 0;
+  int min_bin = max_time_bin + 1, max_bin = -1;  // of the steps that ended
 
   void reset() { *this = CellReport{}; }
 };
 
 // What each task cell knows about its particles, written only by the cell's own tasks.
 struct CellState {
-  double h_max = 0;      // largest smoothing length (after the ghost)
-  double max_drift = 0;  // largest distance drifted since the last rebuild (after the drift)
-  double dt_min = 0;     // smallest time step (after the time-step task); the next issue turns
-                         // this into the earliest end time on the integer timeline
+  IntegerTime ti_drift = 0;    // its particles' positions are at this time
+  IntegerTime ti_end_min = 0;  // the earliest end of its particles' steps
+  int min_new_bin = max_time_bin + 1;  // smallest bin given to its active particles this step
+};
+
+// A time bin as a non-negative "depth" max_time_bin - bin, so that the smallest bin among
+// neighbours is a maximum, as the vectorised gather understands it (0: none).
+inline double bin_depth(int bin) { return static_cast<double>(max_time_bin - bin); }
+inline int bin_of_depth(double depth) { return max_time_bin - static_cast<int>(depth); }
+
+// The force sums and the smallest neighbour bin (for the limiter), in one gather.
+struct ForceAndNeighbourBin {
+  ForceIncrement force;
+  double neighbour_bin_depth = 0;
+  static constexpr auto maximum_fields = [] {
+    std::array<bool, ForceIncrement::maximum_fields.size() + 1> m{};
+    for (std::size_t f = 0; f < ForceIncrement::maximum_fields.size(); ++f)
+      m[f] = ForceIncrement::maximum_fields[f];
+    m.back() = true;
+    return m;
+  }();
+};
+
+// The smallest new bin among the active neighbours of a sleeping particle.
+struct ActiveNeighbourBin {
+  double bin_depth = 0;
+  static constexpr std::array<bool, 1> maximum_fields{true};
+};
+
+// Which parts of a step a graph holds.
+enum Phase : unsigned {
+  drift_phase = 1u,
+  density_phase = 2u,  // density and ghost
+  force_phase = 4u,    // force, second half kick, time step, first half kick
+  limiter_phase = 8u,  // wake-ups
 };
 
 template <SphKernel K>
@@ -57,7 +98,7 @@ class SphSolverImpl final : public HydroSolver {
   static constexpr int nu = K::dimension;
 
   SphSolverImpl(GasParticles& gas, const SphSolverSettings& settings)
-      : gas_(gas), settings_(settings) {
+      : gas_(gas), settings_(settings), timeline_(settings.time.timeline) {
     fields_.resize(gas_.size());
     visc_.alpha = settings_.sph.viscosity_alpha;
     visc_.beta = settings_.sph.viscosity_beta;
@@ -67,6 +108,7 @@ class SphSolverImpl final : public HydroSolver {
     min_neighbours_ = settings_.min_neighbours >= 0
                           ? settings_.min_neighbours
                           : std::max(2, static_cast<int>(target_neighbours_ / 4.0));
+    limiter_ = settings_.time.limiter && !settings_.time.global_time_step;
     // A d-dimensional problem lives in the first d coordinates.
     for (std::size_t i = 0; i < gas_.size(); ++i) {
       if (nu < 3) gas_.z[i] = gas_.vz[i] = 0.0;
@@ -75,79 +117,202 @@ class SphSolverImpl final : public HydroSolver {
   }
 
   void initialise() override {
+    now_ = 0;
     for (std::size_t i = 0; i < gas_.size(); ++i) {
       fields_.vx_pred[i] = gas_.vx[i];
       fields_.vy_pred[i] = gas_.vy[i];
       fields_.vz_pred[i] = gas_.vz[i];
       fields_.u_pred[i] = settings_.eos.internal_energy(gas_.u[i]);
+      // Every particle is active at the start, with a step of zero length.
+      fields_.ti_begin[i] = fields_.ti_end[i] = 0;
+      fields_.time_bin[i] = max_time_bin;
+      fields_.min_neighbour_bin[i] = max_time_bin;
     }
     rebuild();
     // The initial h can be far from the converged one: rebuild until no h is held back by the
     // tree's planned reach.
     for (int attempt = 0;; ++attempt) {
-      run_graph(density_kinds);
+      select_cells();
+      run_step_graph(density_phase);
       if (!collect_reports(0) || attempt == 20) break;
       rebuild();
     }
-    run_graph(force_kinds);
+    run_step_graph(force_phase);
     collect_reports(0);
+    finish_step();
   }
 
-  void step(double dt, std::int64_t step_number) override {
-    dt_ = dt;
-    rebuilt_ = false;
-    if (force_rebuild_ || needs_rebuild(dt)) {
+  IntegerTime next_end() const override { return next_end_; }
+  IntegerTime current_time() const override { return now_; }
+
+  void step(std::int64_t step_number) override {
+    if (next_end_ > max_integer_time || next_end_ <= now_)
+      throw PhysicsError("step " + std::to_string(step_number) +
+                         ": no particle has a step ending after the current time");
+    now_ = next_end_;
+    stats_ = StepStatistics{};
+    select_cells();
+    if (force_rebuild_ || needs_rebuild()) {
+      drift_every_cell();
       rebuild();
-      rebuilt_ = true;
+      select_cells();
+      stats_.rebuilt = true;
     }
     force_rebuild_ = false;
-    run_graph(all_kinds);
+    run_step_graph(drift_phase | density_phase | force_phase | (limiter_ ? limiter_phase : 0u));
     force_rebuild_ = collect_reports(step_number);
+    finish_step();
   }
 
-  TimeStepChoice time_step() const override {
-    TimeStepChoice best{INFINITY, 0};
-    for (const CellReport& r : reports_)
-      if (r.dt_min < best.dt) best = {r.dt_min, r.dt_particle};
-    return best;
+  const StepStatistics& last_step() const override { return stats_; }
+
+  void predict(double t, GasParticles& gas, SphFields* fields) const override {
+    gas = gas_;
+    const Box& box = settings_.box;
+    const auto cells = tree_.task_cells();
+    tbb::parallel_for(std::size_t{0}, cells.size(), [&](std::size_t c) {
+      const double dt = t - timeline_.physical_time(cell_state_[c].ti_drift);
+      for (std::int32_t ii = cells[c].begin; ii < cells[c].end; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        const auto w = drift_velocity(i);
+        gas.x[i] += w[0] * dt + fields_.pending_dx[i];
+        gas.y[i] += w[1] * dt + fields_.pending_dy[i];
+        gas.z[i] += w[2] * dt + fields_.pending_dz[i];
+        if (box.periodic) {
+          gas.x[i] = box.wrap(gas.x[i], 0);
+          if (nu > 1) gas.y[i] = box.wrap(gas.y[i], 1);
+          if (nu > 2) gas.z[i] = box.wrap(gas.z[i], 2);
+        }
+        const double since_mid = t - mid_time(i);
+        gas.vx[i] += since_mid * fields_.ax[i];
+        gas.vy[i] += since_mid * fields_.ay[i];
+        gas.vz[i] += since_mid * fields_.az[i];
+        gas.u[i] = predicted_internal_energy(i, t);
+        gas.h[i] *= std::exp(-fields_.div_v[i] * dt / nu);
+      }
+    });
+    if (fields) *fields = fields_;
   }
 
   const SphFields& fields() const override { return fields_; }
   const CellTree& tree() const override { return tree_; }
-  bool rebuilt_in_last_step() const override { return rebuilt_; }
   std::int64_t rebuild_count() const override { return rebuilds_; }
-  std::uint64_t interactions_in_last_step() const override { return interactions_; }
   void dump_next_step(const std::filesystem::path& prefix) override { dump_prefix_ = prefix; }
   std::string kernel_name() const override { return K::name; }
   double kernel_gamma() const override { return K::gamma; }
   double target_neighbours() const override { return target_neighbours_; }
 
  private:
+  // --- Time ---------------------------------------------------------------------------------
+
+  bool is_active(std::size_t i) const { return fields_.ti_end[i] == now_; }
+  // After the time-step task: the particles that were active start a step at now_.
+  bool was_active(std::size_t i) const { return fields_.ti_begin[i] == now_; }
+  double mid_time(std::size_t i) const {
+    return 0.5 * (timeline_.physical_time(fields_.ti_begin[i]) +
+                  timeline_.physical_time(fields_.ti_end[i]));
+  }
+  double half_step(std::size_t i) const {
+    return 0.5 * (timeline_.physical_time(fields_.ti_end[i]) -
+                  timeline_.physical_time(fields_.ti_begin[i]));
+  }
+  double predicted_internal_energy(std::size_t i, double t) const {
+    if (settings_.eos.isothermal()) return settings_.eos.u_isothermal;
+    return std::max(gas_.u[i] + (t - mid_time(i)) * fields_.du_dt[i], settings_.u_min);
+  }
+  // XSPH moves particles with a locally smoothed velocity (Monaghan 1989, eq. 2.6).
+  std::array<double, 3> drift_velocity(std::size_t i) const {
+    const double eps = settings_.sph.xsph_epsilon;
+    return {gas_.vx[i] + eps * fields_.xsph_x[i], gas_.vy[i] + eps * fields_.xsph_y[i],
+            gas_.vz[i] + eps * fields_.xsph_z[i]};
+  }
+
+  // The active cells (a particle's step ends now) and the cells they read (drifted and
+  // checked by the limiter), both in cell order.
+  void select_cells() {
+    const auto cells = tree_.task_cells();
+    const std::size_t nc = cells.size();
+    std::fill(cell_active_.begin(), cell_active_.end(), 0);
+    std::fill(cell_needed_.begin(), cell_needed_.end(), 0);
+    for (std::int32_t c : active_cells_)
+      for (std::int32_t l = cells[c].leaf_begin; l < cells[c].leaf_end; ++l) leaf_active_[l] = 0;
+    active_cells_.clear();
+    needed_cells_.clear();
+    for (std::size_t c = 0; c < nc; ++c) {
+      if (cells[c].owner_rank != local_rank_ || cell_state_[c].ti_end_min != now_) continue;
+      cell_active_[c] = 1;
+      active_cells_.push_back(static_cast<std::int32_t>(c));
+      for (std::int32_t l = cells[c].leaf_begin; l < cells[c].leaf_end; ++l) leaf_active_[l] = 1;
+      for (std::int32_t n : tree_.task_cell_neighbours(cells[c])) cell_needed_[n] = 1;
+    }
+    for (std::size_t c = 0; c < nc; ++c)
+      if (cell_needed_[c] && cells[c].owner_rank == local_rank_)
+        needed_cells_.push_back(static_cast<std::int32_t>(c));
+  }
+
+  // After a step's graph: the global bin (with TimeIntegration:global_time_step), then the
+  // earliest step end over the cells and the step's statistics.
+  void finish_step() {
+    const auto cells = tree_.task_cells();
+    if (settings_.time.global_time_step) {
+      int bin = max_time_bin;
+      for (std::int32_t c : active_cells_) bin = std::min(bin, cell_state_[c].min_new_bin);
+      tbb::parallel_for(std::size_t{0}, active_cells_.size(), [&](std::size_t k) {
+        const auto c = static_cast<std::size_t>(active_cells_[k]);
+        for (std::int32_t ii = cells[c].begin; ii < cells[c].end; ++ii) {
+          const auto i = static_cast<std::size_t>(ii);
+          fields_.time_bin[i] = static_cast<TimeBin>(bin);
+          fields_.ti_end[i] = now_ + ticks_of_bin(bin);
+        }
+        kick_first_half(c);
+      });
+    }
+    next_end_ = max_integer_time + 1;
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      next_end_ = std::min(next_end_, cell_state_[c].ti_end_min);
+    stats_.active_cells = active_cells_.size();
+    stats_.drifted_cells = needed_cells_.size();
+  }
+
   // --- Rebuild ------------------------------------------------------------------------------
 
-  bool needs_rebuild(double dt) const {
+  // Whether drifting the cells read in this step to now_ would take a particle beyond what
+  // its leaf's neighbour list allows, or grow an h beyond the leaf's planned radius.
+  bool needs_rebuild() const {
     std::atomic<bool> needed{false};
+    const auto cells = tree_.task_cells();
     const auto leaves = tree_.leaves();
-    tbb::parallel_for(std::size_t{0}, leaves.size(), [&](std::size_t l) {
-      const Leaf& leaf = leaves[l];
-      for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
-        const auto i = static_cast<std::size_t>(ii);
-        const double eps = settings_.sph.xsph_epsilon;
-        const double vx = gas_.vx[i] + 0.5 * dt * fields_.ax[i] + eps * fields_.xsph_x[i];
-        const double vy = gas_.vy[i] + 0.5 * dt * fields_.ay[i] + eps * fields_.xsph_y[i];
-        const double vz = gas_.vz[i] + 0.5 * dt * fields_.az[i] + eps * fields_.xsph_z[i];
-        const double drift = std::sqrt(vx * vx + vy * vy + vz * vz) * dt;
-        const double growth = std::exp(std::abs(fields_.div_v[i]) * dt / nu) * 1.05;
-        if (fields_.drift_since_rebuild[i] + drift > leaf.drift_allowed ||
-            K::gamma * gas_.h[i] * growth > leaf.radius) {
-          needed.store(true, std::memory_order_relaxed);
-          return;
+    tbb::parallel_for(std::size_t{0}, needed_cells_.size(), [&](std::size_t k) {
+      const TaskCell& cell = cells[needed_cells_[k]];
+      const double dt = timeline_.physical_time(now_) -
+                        timeline_.physical_time(cell_state_[needed_cells_[k]].ti_drift);
+      for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
+        const Leaf& leaf = leaves[l];
+        for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
+          const auto i = static_cast<std::size_t>(ii);
+          const auto w = drift_velocity(i);
+          const double pending = std::sqrt(fields_.pending_dx[i] * fields_.pending_dx[i] +
+                                           fields_.pending_dy[i] * fields_.pending_dy[i] +
+                                           fields_.pending_dz[i] * fields_.pending_dz[i]);
+          const double drift = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * dt + pending;
+          const double growth = std::exp(std::abs(fields_.div_v[i]) * dt / nu) * 1.05;
+          if (fields_.drift_since_rebuild[i] + drift > leaf.drift_allowed ||
+              K::gamma * gas_.h[i] * growth > leaf.radius) {
+            needed.store(true, std::memory_order_relaxed);
+            return;
+          }
         }
       }
     });
     return needed.load();
   }
 
+  void drift_every_cell() {
+    tbb::parallel_for(std::size_t{0}, tree_.task_cells().size(),
+                      [&](std::size_t c) { drift(c); });
+  }
+
+  // Sorts the particles into a new tree; every particle must be drifted to now_.
   void rebuild() {
     const Box& box = settings_.box;
     const std::size_t n = gas_.size();
@@ -173,8 +338,28 @@ class SphSolverImpl final : public HydroSolver {
       update_leaf_box(l);
       update_leaf_reach(l);
     }
-    build_graph();
+    const auto cells = tree_.task_cells();
+    const std::size_t nc = cells.size();
+    reports_.assign(nc, CellReport{});
+    cell_state_.assign(nc, CellState{});
+    for (std::size_t c = 0; c < nc; ++c) {
+      cell_state_[c].ti_drift = now_;
+      cell_state_[c].ti_end_min = earliest_end(c);
+    }
+    cell_active_.assign(nc, 0);
+    cell_needed_.assign(nc, 0);
+    leaf_active_.assign(nl, 0);
+    active_cells_.clear();
+    needed_cells_.clear();
+    ids_.assign(nc, CellTasks{});
     ++rebuilds_;
+  }
+
+  IntegerTime earliest_end(std::size_t c) const {
+    const TaskCell& cell = tree_.task_cells()[c];
+    IntegerTime t = max_integer_time + 1;
+    for (std::int32_t i = cell.begin; i < cell.end; ++i) t = std::min(t, fields_.ti_end[i]);
+    return t;
   }
 
   // The current bounding box of a leaf's particles (after a drift).
@@ -193,7 +378,7 @@ class SphSolverImpl final : public HydroSolver {
     }
     leaf_box_[l] = b;
   }
-  // The largest squared kernel support in a leaf (after its ghost).
+  // The largest squared kernel support in a leaf (after its drift or ghost).
   void update_leaf_reach(std::size_t l) {
     const Leaf& leaf = tree_.leaves()[l];
     double r2 = 0.0;
@@ -204,80 +389,122 @@ class SphSolverImpl final : public HydroSolver {
 
   // --- The graph ----------------------------------------------------------------------------
 
-  void build_graph() {
+  struct CellTasks {
+    TaskId drift = -1, density = -1, ghost = -1, force = -1, kick2 = -1, time_step = -1,
+           kick1 = -1, limiter = -1;
+  };
+
+  // The graph of one step, made for the cells that have work in it. Per active cell c:
+  //   drift(n) -> density(c) for every neighbour n (density reads drifted positions),
+  //   density(c) -> ghost(c),  ghost(n) -> force(c) for active neighbours n,
+  //   force(c) -> kick2(c) -> time_step(c) -> kick1(c),
+  //   force(n) -> time_step(c) (the force loop of n reads c's bins, which time_step writes);
+  // per cell c read in the step (active or neighbour of one):
+  //   drift(c) -> limiter(c), time_step(n) -> limiter(c) for active neighbours n (the
+  //   limiter reads their new bins), kick1(c) -> limiter(c).
+  void build_graph(unsigned phases) {
     graph_.clear();
     const auto cells = tree_.task_cells();
-    const std::size_t nc = cells.size();
-    reports_.assign(nc, CellReport{});
-    cell_state_.assign(nc, CellState{});
-    struct Ids {
-      TaskId kick1, drift, density, ghost, force, kick2, time_step;
-    };
-    std::vector<Ids> ids(nc);
-    // Cells owned by another rank get no tasks here; the MPI layer will give them receive
-    // tasks in their place, so that their dependants wait for the data instead.
-    auto is_local = [&](std::size_t c) { return cells[c].owner_rank == local_rank_; };
-    for (std::size_t c = 0; c < nc; ++c) {
-      const auto cell = static_cast<std::int32_t>(c);
-      if (!is_local(c)) continue;
-      ids[c].kick1 = graph_.add(kinds::index<kinds::KickFirstHalf>, cell,
-                                [this, c] { kick(c, 0.5 * dt_); });
-      ids[c].drift = graph_.add(kinds::index<kinds::DriftParticles>, cell,
-                                [this, c] { drift(c, dt_); });
-      ids[c].density = graph_.add(kinds::index<kinds::ComputeDensity>, cell,
-                                  [this, c] { compute_density(c); });
-      ids[c].ghost = graph_.add(kinds::index<kinds::FinishDensity>, cell,
-                                [this, c] { finish_density(c); });
-      ids[c].force = graph_.add(kinds::index<kinds::ComputeForce>, cell,
-                                [this, c] { compute_force(c); });
-      ids[c].kick2 = graph_.add(kinds::index<kinds::KickSecondHalf>, cell,
-                                [this, c] { kick(c, 0.5 * dt_); check_cell(c); });
-      ids[c].time_step = graph_.add(kinds::index<kinds::ComputeTimeStep>, cell,
-                                    [this, c] { compute_time_step(c); });
-    }
-    for (std::size_t c = 0; c < nc; ++c) {
-      if (!is_local(c)) continue;
-      graph_.add_dependency(ids[c].kick1, ids[c].drift);
-      for (std::int32_t other : tree_.task_cell_neighbours(cells[c])) {
-        if (!is_local(static_cast<std::size_t>(other))) continue;
-        // A cell's density reads its neighbours' drifted positions; its force reads their
-        // finished densities.
-        graph_.add_dependency(ids[other].drift, ids[c].density);
-        graph_.add_dependency(ids[other].ghost, ids[c].force);
+    const bool drifting = phases & drift_phase, density = phases & density_phase,
+               force = phases & force_phase, limiter = phases & limiter_phase;
+    for (std::int32_t c : needed_cells_) {
+      const auto cu = static_cast<std::size_t>(c);
+      CellTasks& t = ids_[cu];
+      t = CellTasks{};
+      if (drifting)
+        t.drift = graph_.add(kind_of<kinds::DriftParticles>, c, [this, cu] { drift(cu); });
+      if (!cell_active_[cu]) continue;
+      if (density) {
+        t.density = graph_.add(kind_of<kinds::ComputeDensity>, c,
+                               [this, cu] { compute_density(cu); });
+        t.ghost = graph_.add(kind_of<kinds::FinishDensity>, c,
+                             [this, cu] { finish_density(cu); });
       }
-      graph_.add_dependency(ids[c].density, ids[c].ghost);
-      graph_.add_dependency(ids[c].force, ids[c].kick2);
-      graph_.add_dependency(ids[c].kick2, ids[c].time_step);
+      if (force) {
+        t.force = graph_.add(kind_of<kinds::ComputeForce>, c, [this, cu] { compute_force(cu); });
+        t.kick2 = graph_.add(kind_of<kinds::KickSecondHalf>, c,
+                             [this, cu] { kick_second_half(cu); });
+        t.time_step = graph_.add(kind_of<kinds::ComputeTimeStep>, c,
+                                 [this, cu] { compute_time_step(cu); });
+        if (!settings_.time.global_time_step)
+          t.kick1 = graph_.add(kind_of<kinds::KickFirstHalf>, c,
+                               [this, cu] { kick_first_half(cu); });
+      }
+    }
+    if (limiter)
+      for (std::int32_t c : needed_cells_) {
+        const auto cu = static_cast<std::size_t>(c);
+        ids_[cu].limiter = graph_.add(kind_of<kinds::LimitTimeStep>, c,
+                                      [this, cu] { limit_time_step(cu); });
+      }
+    for (std::int32_t c : needed_cells_) {
+      const auto cu = static_cast<std::size_t>(c);
+      const CellTasks& t = ids_[cu];
+      const auto neighbours = tree_.task_cell_neighbours(cells[cu]);
+      if (cell_active_[cu]) {
+        if (density) {
+          if (drifting)
+            for (std::int32_t n : neighbours) graph_.add_dependency(ids_[n].drift, t.density);
+          graph_.add_dependency(t.density, t.ghost);
+        }
+        if (force) {
+          if (density)
+            for (std::int32_t n : neighbours)
+              if (cell_active_[n]) graph_.add_dependency(ids_[n].ghost, t.force);
+          graph_.add_dependency(t.force, t.kick2);
+          graph_.add_dependency(t.kick2, t.time_step);
+          for (std::int32_t n : neighbours)
+            if (cell_active_[n] && n != c) graph_.add_dependency(ids_[n].force, t.time_step);
+          if (t.kick1 >= 0) graph_.add_dependency(t.time_step, t.kick1);
+        }
+      }
+      if (limiter) {
+        if (drifting) graph_.add_dependency(t.drift, t.limiter);
+        if (t.kick1 >= 0) graph_.add_dependency(t.kick1, t.limiter);
+        for (std::int32_t n : neighbours)
+          if (cell_active_[n] && n != c) graph_.add_dependency(ids_[n].time_step, t.limiter);
+      }
     }
     graph_.finalize();
   }
 
-  void run_graph(std::uint32_t kinds_mask) {
-    for (CellReport& r : reports_) r.reset();
+  void run_step_graph(unsigned phases) {
+    for (std::int32_t c : needed_cells_) reports_[c].reset();
+    build_graph(phases);
+    constexpr std::uint32_t all_kinds = (1u << kinds::count) - 1u;
     if (dump_prefix_) {
       std::vector<TaskTiming> timings;
-      graph_.run(kinds_mask, {}, &timings);
+      graph_.run(all_kinds, {}, &timings);
       graph_.write_dot(dump_prefix_->string() + ".dot");
       graph_.write_timings(dump_prefix_->string() + "_timings.txt", timings);
       dump_prefix_.reset();
     } else {
-      graph_.run(kinds_mask);
+      graph_.run(all_kinds);
     }
   }
 
-  // Prints warnings and throws the first error, both in cell order; returns whether some cell
-  // was held back by the tree (a rebuild is due).
+  // Prints warnings and throws the first error, both in cell order; sums the step's
+  // statistics; returns whether some cell was held back by the tree (a rebuild is due).
   bool collect_reports(std::int64_t step_number) {
     bool limited = false;
-    interactions_ = 0;
-    for (const CellReport& r : reports_) {
+    stats_.interactions = 0;
+    stats_.active = stats_.woken = 0;
+    stats_.min_bin = max_time_bin + 1;
+    stats_.max_bin = -1;
+    for (std::int32_t c : needed_cells_) {
+      const CellReport& r = reports_[c];
       for (const std::string& w : r.warnings) std::cerr << "kestrel: warning: " << w << "\n";
       limited = limited || r.tree_limited;
-      interactions_ += r.interactions;
+      stats_.interactions += r.interactions;
+      stats_.active += r.active;
+      stats_.woken += r.woken;
+      stats_.min_bin = std::min(stats_.min_bin, r.min_bin);
+      stats_.max_bin = std::max(stats_.max_bin, r.max_bin);
     }
-    for (const CellReport& r : reports_)
-      if (!r.error.empty())
-        throw PhysicsError("step " + std::to_string(step_number) + ": " + r.error);
+    if (stats_.active == 0) stats_.min_bin = stats_.max_bin = 0;
+    for (std::int32_t c : needed_cells_)
+      if (!reports_[c].error.empty())
+        throw PhysicsError("step " + std::to_string(step_number) + ": " + reports_[c].error);
     return limited;
   }
 
@@ -295,49 +522,89 @@ class SphSolverImpl final : public HydroSolver {
     return buf;
   }
 
-  void kick(std::size_t c, double dt) {
+  // The second half kick of the step that ends now, with the accelerations just computed.
+  void kick_second_half(std::size_t c) {
     const TaskCell& cell = tree_.task_cells()[c];
+    CellReport& report = reports_[c];
     const bool iso = settings_.eos.isothermal();
     for (std::int32_t ii = cell.begin; ii < cell.end; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
-      gas_.vx[i] += dt * fields_.ax[i];
-      gas_.vy[i] += dt * fields_.ay[i];
-      gas_.vz[i] += dt * fields_.az[i];
-      if (!iso) gas_.u[i] = std::max(gas_.u[i] + dt * fields_.du_dt[i], settings_.u_min);
+      if (!is_active(i)) continue;
+      const double half = half_step(i);
+      gas_.vx[i] += half * fields_.ax[i];
+      gas_.vy[i] += half * fields_.ay[i];
+      gas_.vz[i] += half * fields_.az[i];
+      if (!iso) gas_.u[i] = std::max(gas_.u[i] + half * fields_.du_dt[i], settings_.u_min);
+      ++report.active;
+      report.min_bin = std::min(report.min_bin, int{fields_.time_bin[i]});
+      report.max_bin = std::max(report.max_bin, int{fields_.time_bin[i]});
     }
+    check_cell(c);
   }
 
-  void drift(std::size_t c, double dt) {
+  // The first half kick of the step that starts now (after the time-step task).
+  void kick_first_half(std::size_t c) {
     const TaskCell& cell = tree_.task_cells()[c];
     const bool iso = settings_.eos.isothermal();
-    const double xsph = settings_.sph.xsph_epsilon;
     for (std::int32_t ii = cell.begin; ii < cell.end; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
-      const double vx = gas_.vx[i], vy = gas_.vy[i], vz = gas_.vz[i];
-      // XSPH moves particles with a locally smoothed velocity (Monaghan 1989, eq. 2.6).
-      const double wx = vx + xsph * fields_.xsph_x[i];
-      const double wy = vy + xsph * fields_.xsph_y[i];
-      const double wz = vz + xsph * fields_.xsph_z[i];
-      gas_.x[i] += wx * dt;
-      gas_.y[i] += wy * dt;
-      gas_.z[i] += wz * dt;
-      fields_.drift_since_rebuild[i] += std::sqrt(wx * wx + wy * wy + wz * wz) * dt;
-      // Predicted to the end of the step with the last accelerations (the second half kick).
-      fields_.vx_pred[i] = vx + 0.5 * dt * fields_.ax[i];
-      fields_.vy_pred[i] = vy + 0.5 * dt * fields_.ay[i];
-      fields_.vz_pred[i] = vz + 0.5 * dt * fields_.az[i];
-      fields_.u_pred[i] = iso ? settings_.eos.u_isothermal
-                              : std::max(gas_.u[i] + 0.5 * dt * fields_.du_dt[i], settings_.u_min);
-      // h follows the volume: d ln h / dt = -(div v)/nu; the ghost then converges it.
-      const double cap = tree_.leaves()[tree_.leaf_of(i)].radius / K::gamma;
-      gas_.h[i] = std::min(gas_.h[i] * std::exp(-fields_.div_v[i] * dt / nu), cap);
+      if (!was_active(i)) continue;
+      const double half = half_step(i);
+      gas_.vx[i] += half * fields_.ax[i];
+      gas_.vy[i] += half * fields_.ay[i];
+      gas_.vz[i] += half * fields_.az[i];
+      if (!iso) gas_.u[i] = std::max(gas_.u[i] + half * fields_.du_dt[i], settings_.u_min);
     }
-    for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l)
+    cell_state_[c].ti_end_min = earliest_end(c);
+  }
+
+  // Drifts the cell from its drift time to now_: positions with the half-step (XSPH)
+  // velocity, h with the volume; velocities and energies predicted from the kicked values;
+  // for the particles that stay inactive, density and the force loop's factors predicted too
+  // (rho follows d ln rho / dt = -div v), so that active neighbours read them at now_.
+  void drift(std::size_t c) {
+    CellState& state = cell_state_[c];
+    if (state.ti_drift == now_) return;
+    const TaskCell& cell = tree_.task_cells()[c];
+    const double t = timeline_.physical_time(now_);
+    const double dt = t - timeline_.physical_time(state.ti_drift);
+    const auto leaves = tree_.leaves();
+    for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
+      const Leaf& leaf = leaves[l];
+      const double cap = leaf.radius / K::gamma;
+      for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        const auto w = drift_velocity(i);
+        const double dx = w[0] * dt + fields_.pending_dx[i];
+        const double dy = w[1] * dt + fields_.pending_dy[i];
+        const double dz = w[2] * dt + fields_.pending_dz[i];
+        gas_.x[i] += dx;
+        gas_.y[i] += dy;
+        gas_.z[i] += dz;
+        fields_.drift_since_rebuild[i] += std::sqrt(dx * dx + dy * dy + dz * dz);
+        fields_.pending_dx[i] = fields_.pending_dy[i] = fields_.pending_dz[i] = 0.0;
+        const double since_mid = t - mid_time(i);
+        fields_.vx_pred[i] = gas_.vx[i] + since_mid * fields_.ax[i];
+        fields_.vy_pred[i] = gas_.vy[i] + since_mid * fields_.ay[i];
+        fields_.vz_pred[i] = gas_.vz[i] + since_mid * fields_.az[i];
+        fields_.u_pred[i] = predicted_internal_energy(i, t);
+        // h follows the volume: d ln h / dt = -(div v)/nu; the ghost then converges it.
+        const double h = std::min(gas_.h[i] * std::exp(-fields_.div_v[i] * dt / nu), cap);
+        gas_.h[i] = h;
+        if (!is_active(i)) {
+          const double rho = fields_.rho[i] * std::exp(-fields_.div_v[i] * dt);
+          fields_.rho[i] = rho;
+          fields_.P[i] = settings_.eos.pressure(rho, fields_.u_pred[i]);
+          fields_.c[i] = settings_.eos.sound_speed(fields_.u_pred[i]);
+          fields_.pressure_term[i] = fields_.P[i] / (fields_.omega[i] * rho * rho);
+          fields_.support_squared[i] = K::gamma * K::gamma * h * h;
+          fields_.h_inv[i] = 1.0 / h;
+        }
+      }
       update_leaf_box(static_cast<std::size_t>(l));
-    double max_drift = 0.0;
-    for (std::int32_t i = cell.begin; i < cell.end; ++i)
-      max_drift = std::max(max_drift, fields_.drift_since_rebuild[i]);
-    cell_state_[c].max_drift = max_drift;
+      update_leaf_reach(static_cast<std::size_t>(l));
+    }
+    state.ti_drift = now_;
   }
 
   DensityIncrement density_sum(const Leaf& leaf, std::size_t i) const {
@@ -373,8 +640,9 @@ class SphSolverImpl final : public HydroSolver {
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii)
-        store_density(c, static_cast<std::size_t>(ii),
-                      density_sum(leaf, static_cast<std::size_t>(ii)));
+        if (is_active(static_cast<std::size_t>(ii)))
+          store_density(c, static_cast<std::size_t>(ii),
+                        density_sum(leaf, static_cast<std::size_t>(ii)));
     }
   }
 
@@ -390,6 +658,7 @@ class SphSolverImpl final : public HydroSolver {
       const double cap = leaf.radius / K::gamma;
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
+        if (!is_active(i)) continue;
         if (settings_.iterate_h) {
           bool converged = false;
           for (int it = 0; it < sp.max_ghost_iterations; ++it) {
@@ -431,9 +700,6 @@ class SphSolverImpl final : public HydroSolver {
       }
       update_leaf_reach(static_cast<std::size_t>(l));
     }
-    double h_max = 0.0;
-    for (std::int32_t i = cell.begin; i < cell.end; ++i) h_max = std::max(h_max, gas_.h[i]);
-    cell_state_[c].h_max = h_max;
   }
 
   void finish_particle(std::size_t i, std::size_t c) {
@@ -496,20 +762,25 @@ class SphSolverImpl final : public HydroSolver {
     const double* vx = fields_.vx_pred.data();
     const double* vy = fields_.vy_pred.data();
     const double* vz = fields_.vz_pred.data();
+    const TimeBin* bin = fields_.time_bin.data();
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
+        if (!is_active(i)) continue;
         const ForceParticle<K> pi = force_particle_of(i);
         const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
-        const ForceIncrement f = gather_particle<ForceIncrement>(
+        const ForceAndNeighbourBin sum = gather_particle<ForceAndNeighbourBin>(
             tree_, leaf, i, positions(), Reach{pi.H_squared, fields_.support_squared.data()},
             LeafExtents{leaf_box_.data(), leaf_reach_squared_.data()},
             [&](std::size_t, std::size_t j, const PairSeparation& s) {
-              return force_pair<K, with_xsph>(s, pi, force_particle_of(j), m[j],
-                                   RelativeVelocity{vxi - vx[j], vyi - vy[j], vzi - vz[j]},
-                                   visc_);
+              return ForceAndNeighbourBin{
+                  force_pair<K, with_xsph>(s, pi, force_particle_of(j), m[j],
+                                           RelativeVelocity{vxi - vx[j], vyi - vy[j], vzi - vz[j]},
+                                           visc_),
+                  bin_depth(bin[j])};
             });
+        const ForceIncrement& f = sum.force;
         fields_.ax[i] = f.ax;
         fields_.ay[i] = f.ay;
         fields_.az[i] = f.az;
@@ -518,6 +789,7 @@ class SphSolverImpl final : public HydroSolver {
         fields_.xsph_x[i] = f.xsph_x;
         fields_.xsph_y[i] = f.xsph_y;
         fields_.xsph_z[i] = f.xsph_z;
+        fields_.min_neighbour_bin[i] = static_cast<TimeBin>(bin_of_depth(sum.neighbour_bin_depth));
         reports_[c].interactions += static_cast<std::uint64_t>(f.count);
       }
     }
@@ -530,6 +802,7 @@ class SphSolverImpl final : public HydroSolver {
     if (!report.error.empty()) return;
     for (std::int32_t ii = cell.begin; ii < cell.end; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
+      if (!is_active(i)) continue;
       const double values[] = {gas_.x[i], gas_.y[i], gas_.z[i], gas_.vx[i], gas_.vy[i],
                                gas_.vz[i], fields_.ax[i], fields_.ay[i], fields_.az[i],
                                gas_.u[i], fields_.du_dt[i], gas_.h[i]};
@@ -550,38 +823,123 @@ class SphSolverImpl final : public HydroSolver {
     }
   }
 
+  // The new bin of every active particle: its time step (CFL and volume change) capped by
+  // TimeIntegration:dt_max, rounded down to a power of two, no larger than the timeline allows
+  // at now_ (a particle moves to a larger bin only at a multiple of the larger step), and with
+  // the limiter at most 2 above its neighbours' smallest bin.
   void compute_time_step(std::size_t c) {
     const TaskCell& cell = tree_.task_cells()[c];
     CellReport& report = reports_[c];
+    const TimeSteppingSettings& ts = settings_.time;
+    const int allowed = largest_bin_allowed_at(now_);
+    int cell_min = max_time_bin + 1;
     for (std::int32_t ii = cell.begin; ii < cell.end; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
-      const double dt = sph_time_step(K::gamma * gas_.h[i], fields_.v_sig[i], fields_.div_v[i], limits_);
-      if (dt < report.dt_min) {
-        report.dt_min = dt;
-        report.dt_particle = i;
+      if (!is_active(i)) continue;
+      const double dt =
+          sph_time_step(K::gamma * gas_.h[i], fields_.v_sig[i], fields_.div_v[i], limits_);
+      if (dt < ts.dt_min && report.error.empty())
+        report.error = describe(i, c) + ": its time step " + std::to_string(dt) +
+                       " is below TimeIntegration:dt_min = " + std::to_string(ts.dt_min) +
+                       " (v_sig = " + std::to_string(fields_.v_sig[i]) +
+                       ", div v = " + std::to_string(fields_.div_v[i]) + ")";
+      int bin = std::min(timeline_.bin_for_time_step(std::min(dt, ts.dt_max)), allowed);
+      if (limiter_) bin = std::min(bin, fields_.min_neighbour_bin[i] + 2);
+      bin = std::max(bin, 0);
+      fields_.time_bin[i] = static_cast<TimeBin>(bin);
+      cell_min = std::min(cell_min, bin);
+      // With a global step the bin is the smallest over all particles, set after the graph.
+      fields_.ti_begin[i] = now_;
+      if (!ts.global_time_step) fields_.ti_end[i] = now_ + ticks_of_bin(bin);
+    }
+    cell_state_[c].min_new_bin = cell_min;
+  }
+
+  // The wake-up of Saitoh & Makino (2009): a sleeping particle j whose bin is more than 2
+  // above the new bin b of an active neighbour ends its step at the neighbour's next step end,
+  // now + 2^b, instead of its own later end. Its first half kick was for the longer step, so
+  // v and u are corrected by a (dt_new - dt_old)/2; the part of the step already drifted used
+  // the old half-step velocity, so the position owes dv (now - t_begin), which its next drift
+  // adds.
+  void limit_time_step(std::size_t c) {
+    const auto cells = tree_.task_cells();
+    const TaskCell& cell = cells[c];
+    int nearby = max_time_bin + 1;  // smallest new bin in the active cells around
+    for (std::int32_t n : tree_.task_cell_neighbours(cell))
+      if (cell_active_[n]) nearby = std::min(nearby, cell_state_[n].min_new_bin);
+    if (nearby > max_time_bin) return;
+    CellReport& report = reports_[c];
+    const auto leaves = tree_.leaves();
+    const TimeBin* bin = fields_.time_bin.data();
+    const IntegerTime* begin = fields_.ti_begin.data();
+    const IntegerTime now = now_;
+    bool woke = false;
+    for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
+      const Leaf& leaf = leaves[l];
+      for (std::int32_t jj = leaf.begin; jj < leaf.end; ++jj) {
+        const auto j = static_cast<std::size_t>(jj);
+        if (was_active(j) || bin[j] <= nearby + 2) continue;
+        const ActiveNeighbourBin found = gather_particle<ActiveNeighbourBin>(
+            tree_, leaf, j, positions(), Reach{fields_.support_squared[j], fields_.support_squared.data()},
+            LeafExtents{leaf_box_.data(), leaf_reach_squared_.data(), leaf_active_.data()},
+            [&](std::size_t, std::size_t i, const PairSeparation&) {
+              return ActiveNeighbourBin{begin[i] == now ? bin_depth(bin[i]) : 0.0};
+            });
+        if (found.bin_depth == 0.0) continue;
+        const int b = bin_of_depth(found.bin_depth);
+        if (bin[j] <= b + 2) continue;
+        const IntegerTime wake_at = now + ticks_of_bin(b);
+        if (wake_at >= fields_.ti_end[j]) continue;
+        wake(j, wake_at, b + 2);
+        ++report.woken;
+        woke = true;
       }
     }
-    cell_state_[c].dt_min = report.dt_min;
+    if (woke) cell_state_[c].ti_end_min = earliest_end(c);
+  }
+
+  void wake(std::size_t j, IntegerTime wake_at, int bin) {
+    const double t_begin = timeline_.physical_time(fields_.ti_begin[j]);
+    const double delta = 0.5 * (timeline_.physical_time(wake_at) -
+                                timeline_.physical_time(fields_.ti_end[j]));
+    const double dvx = delta * fields_.ax[j], dvy = delta * fields_.ay[j],
+                 dvz = delta * fields_.az[j];
+    gas_.vx[j] += dvx;
+    gas_.vy[j] += dvy;
+    gas_.vz[j] += dvz;
+    if (!settings_.eos.isothermal())
+      gas_.u[j] = std::max(gas_.u[j] + delta * fields_.du_dt[j], settings_.u_min);
+    const double drifted = timeline_.physical_time(now_) - t_begin;
+    fields_.pending_dx[j] += dvx * drifted;
+    fields_.pending_dy[j] += dvy * drifted;
+    fields_.pending_dz[j] += dvz * drifted;
+    fields_.ti_end[j] = wake_at;
+    fields_.time_bin[j] = static_cast<TimeBin>(bin);
   }
 
   GasParticles& gas_;
   SphSolverSettings settings_;
+  Timeline timeline_;
   SphFields fields_;
   CellTree tree_;
   std::vector<BoundingBox> leaf_box_;         // written by the drift of the leaf's cell
-  std::vector<double> leaf_reach_squared_;    // written by the ghost of the leaf's cell
+  std::vector<double> leaf_reach_squared_;    // written by the drift and ghost of its cell
   TaskGraph graph_;
+  std::vector<CellTasks> ids_;
   std::vector<CellReport> reports_;
   std::vector<CellState> cell_state_;
+  std::vector<std::uint8_t> cell_active_, cell_needed_, leaf_active_;
+  std::vector<std::int32_t> active_cells_, needed_cells_;
   ViscosityParameters visc_;
   TimeStepLimits limits_;
   double target_neighbours_ = 0;
   int min_neighbours_ = 2;
-  double dt_ = 0;
+  bool limiter_ = true;
+  IntegerTime now_ = 0, next_end_ = 0;
   int local_rank_ = 0;  // every cell is local until the MPI layer partitions them
-  bool rebuilt_ = false, force_rebuild_ = false;
+  bool force_rebuild_ = false;
   std::int64_t rebuilds_ = 0;
-  std::uint64_t interactions_ = 0;
+  StepStatistics stats_;
   std::optional<std::filesystem::path> dump_prefix_;
 };
 

@@ -2,6 +2,7 @@
 // and dimension chosen at start-up.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/timeline.hpp"
 #include "domain/box.hpp"
 #include "domain/cell_tree.hpp"
 #include "domain/particles.hpp"
@@ -19,39 +21,63 @@
 
 namespace kestrel {
 
+// How particles are stepped on the integer timeline.
+struct TimeSteppingSettings {
+  Timeline timeline{0.0, 1.0};
+  double dt_min = 0.0;       // a particle needing a smaller step is a fatal error
+  double dt_max = INFINITY;  // the largest step
+  bool global_time_step = false;  // every particle in the smallest bin
+  bool limiter = true;  // neighbours' bins differ by at most 2; sleeping ones are woken
+};
+
 struct SphSolverSettings {
   SphParameters sph;
   EquationOfState eos;
   TreeParameters tree;
   Box box;
+  TimeSteppingSettings time;
   double u_min = 0.0;        // internal-energy floor (from SPH:minimal_temperature)
   int min_neighbours = -1;   // abort below this many neighbours; -1: a quarter of the target
   bool iterate_h = true;     // false keeps the given h (brute-force comparisons)
 };
 
-// The smallest time step over the gas and the particle that sets it.
-struct TimeStepChoice {
-  double dt = 0.0;
-  std::size_t particle = 0;
+// What the last step did.
+struct StepStatistics {
+  std::uint64_t active = 0;  // gas particles whose step ended (and that were updated)
+  int min_bin = 0, max_bin = 0;  // smallest and largest bin of the steps that ended
+  std::uint64_t interactions = 0;  // pairs inside the kernel support (density incl. the
+                                   // ghost's iterations, and force)
+  std::uint64_t woken = 0;   // particles whose step the limiter cut short
+  std::size_t active_cells = 0, drifted_cells = 0;
+  bool rebuilt = false;
 };
 
+// Each gas particle steps in its own power-of-two bin (or all in one with
+// TimeSteppingSettings::global_time_step) with kick-drift-kick: the second half kick of a step,
+// the choice of the next bin and the first half kick of the next step happen together, when
+// the particle is active. A step of the solver goes to the earliest end of a particle's step;
+// only the cells holding active particles, and their neighbour cells (drifted lazily), get
+// tasks.
 class HydroSolver {
  public:
   virtual ~HydroSolver() = default;
 
-  // Densities (iterating h), forces and time steps at the current positions and velocities.
+  // At time_begin: densities (iterating h), forces, first bins and first half kicks.
   virtual void initialise() = 0;
-  // One kick-drift-kick step of length dt, numbered `step` in messages.
-  virtual void step(double dt, std::int64_t step) = 0;
-  virtual TimeStepChoice time_step() const = 0;
+  // The earliest end of a particle's step: the time the next step() goes to.
+  virtual IntegerTime next_end() const = 0;
+  virtual IntegerTime current_time() const = 0;
+  // Advances to next_end(); `step` numbers the step in messages.
+  virtual void step(std::int64_t step) = 0;
+  virtual const StepStatistics& last_step() const = 0;
+
+  // The gas state at physical time t (every particle drifted, velocities and energies
+  // predicted to t), written into `gas` and, if given, `fields`; the solver is not changed.
+  virtual void predict(double t, GasParticles& gas, SphFields* fields) const = 0;
 
   virtual const SphFields& fields() const = 0;
   virtual const CellTree& tree() const = 0;
-  virtual bool rebuilt_in_last_step() const = 0;
   virtual std::int64_t rebuild_count() const = 0;
-  // Pairs inside the kernel support evaluated in the last step (density, including the
-  // ghost's iterations, and force).
-  virtual std::uint64_t interactions_in_last_step() const = 0;
 
   // Records the next step's task graph and per-task timings into files <prefix>.dot and
   // <prefix>_timings.txt.

@@ -32,8 +32,8 @@ void TaskGraph::add_dependency(TaskId earlier, TaskId later) {
 }
 
 void TaskGraph::finalize() {
-  std::sort(edges_.begin(), edges_.end());
-  edges_.erase(std::unique(edges_.begin(), edges_.end()), edges_.end());
+  // Successor lists by a counting sort on the source: O(tasks + edges), in insertion order.
+  // (The graph is rebuilt every step for the cells that have work, so this must be cheap.)
   const std::size_t n = kind_.size();
   first_successor_.assign(n + 1, 0);
   predecessor_count_.assign(n, 0);
@@ -43,12 +43,21 @@ void TaskGraph::finalize() {
   }
   for (std::size_t t = 0; t < n; ++t) first_successor_[t + 1] += first_successor_[t];
   successors_.resize(edges_.size());
-  for (std::size_t e = 0; e < edges_.size(); ++e) successors_[e] = edges_[e].second;
+  std::vector<std::int32_t> fill(first_successor_.begin(), first_successor_.end() - 1);
+  for (const auto& [a, b] : edges_) successors_[fill[a]++] = b;
   edges_.clear();
-  edges_.shrink_to_fit();
 }
 
-void TaskGraph::clear() { *this = TaskGraph{}; }
+void TaskGraph::clear() {
+  // Keeps the capacity: the graph of every step reuses the arrays of the last.
+  kind_.clear();
+  cell_.clear();
+  body_.clear();
+  edges_.clear();
+  first_successor_.clear();
+  successors_.clear();
+  predecessor_count_.clear();
+}
 
 void TaskGraph::run(std::uint32_t active_kinds, std::span<const std::uint8_t> active_cell,
                     std::vector<TaskTiming>* timings) {

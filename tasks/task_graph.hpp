@@ -25,7 +25,7 @@ class TaskGraph {
   using Body = std::function<void()>;
 
   TaskId add(int kind, std::int32_t cell, Body body);
-  // `later` waits for `earlier`.
+  // `later` waits for `earlier` (each pair once).
   void add_dependency(TaskId earlier, TaskId later);
   // Freezes the graph: successor lists in one array.
   void finalize();

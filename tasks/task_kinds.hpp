@@ -10,40 +10,46 @@
 namespace kestrel::task_kinds {
 
 // Each descriptor: name (verb_object, as in the dump), the data it reads and writes.
-struct KickFirstHalf {
-  static constexpr std::string_view name = "kick_first_half";
-  static constexpr std::string_view reads = "accelerations, du/dt of its cell";
-  static constexpr std::string_view writes = "velocities, internal energies of its cell";
-};
 struct DriftParticles {
   static constexpr std::string_view name = "drift_particles";
   static constexpr std::string_view reads = "velocities, accelerations of its cell";
-  static constexpr std::string_view writes = "positions, predicted velocities/energies, h";
+  static constexpr std::string_view writes =
+      "positions, predicted velocities/energies/densities, h of its cell";
 };
 struct ComputeDensity {
   static constexpr std::string_view name = "compute_density";
   static constexpr std::string_view reads = "positions, masses, predicted velocities of neighbours";
-  static constexpr std::string_view writes = "density sums of its cell";
+  static constexpr std::string_view writes = "density sums of its active particles";
 };
 struct FinishDensity {  // the ghost
   static constexpr std::string_view name = "finish_density";
   static constexpr std::string_view reads = "positions, masses, predicted velocities of neighbours";
-  static constexpr std::string_view writes = "h, density, pressure, sound speed of its cell";
+  static constexpr std::string_view writes = "h, density, pressure, sound speed of its active particles";
 };
 struct ComputeForce {
   static constexpr std::string_view name = "compute_force";
-  static constexpr std::string_view reads = "density-loop results of neighbours";
-  static constexpr std::string_view writes = "accelerations, du/dt, signal velocity of its cell";
+  static constexpr std::string_view reads = "density-loop results and time bins of neighbours";
+  static constexpr std::string_view writes = "accelerations, du/dt, signal velocity of its active particles";
 };
 struct KickSecondHalf {
   static constexpr std::string_view name = "kick_second_half";
   static constexpr std::string_view reads = "accelerations, du/dt of its cell";
-  static constexpr std::string_view writes = "velocities, internal energies of its cell";
+  static constexpr std::string_view writes = "velocities, internal energies of its active particles";
 };
 struct ComputeTimeStep {
   static constexpr std::string_view name = "compute_time_step";
-  static constexpr std::string_view reads = "signal velocities, h of its cell";
-  static constexpr std::string_view writes = "the cell's smallest time step";
+  static constexpr std::string_view reads = "signal velocities, h, neighbours' smallest bin";
+  static constexpr std::string_view writes = "time bins and step ends of its active particles";
+};
+struct KickFirstHalf {
+  static constexpr std::string_view name = "kick_first_half";
+  static constexpr std::string_view reads = "accelerations, du/dt of its cell";
+  static constexpr std::string_view writes = "velocities, internal energies of its active particles";
+};
+struct LimitTimeStep {  // the wake-up of Saitoh & Makino (2009)
+  static constexpr std::string_view name = "limit_time_step";
+  static constexpr std::string_view reads = "new time bins of active neighbours";
+  static constexpr std::string_view writes = "step ends, velocities of its woken particles";
 };
 
 template <class... Kinds>
@@ -63,8 +69,8 @@ struct KindList {
 };
 
 // All task kinds, in the order of a step.
-using All = KindList<KickFirstHalf, DriftParticles, ComputeDensity, FinishDensity, ComputeForce,
-                     KickSecondHalf, ComputeTimeStep>;
+using All = KindList<DriftParticles, ComputeDensity, FinishDensity, ComputeForce, KickSecondHalf,
+                     ComputeTimeStep, KickFirstHalf, LimitTimeStep>;
 
 template <class K>
 inline constexpr int index = All::index_of<K>();

@@ -118,9 +118,11 @@ void compare_with_brute_force(bool periodic) {
   s.tree.max_top_level_cells = 8;
   s.sph.kernel = K::choice;
   auto solver = make_sph_solver(gas, s);
-  solver->initialise();  // sorts `gas` into tree order
+  solver->initialise();  // sorts `gas` into tree order and gives it the first half kick
   const SphFields& f = solver->fields();
-  const BruteForce b = brute_force<K>(gas, s.box, s);
+  GasParticles at_start;  // the state the forces were computed from
+  solver->predict(0.0, at_start, nullptr);
+  const BruteForce b = brute_force<K>(at_start, s.box, s);
   const double a_scale = std::max({max_abs(b.ax), max_abs(b.ay), max_abs(b.az)});
   const double du_scale = max_abs(b.du_dt);
   const double div_scale = max_abs(b.div_v);
@@ -227,15 +229,20 @@ double total_energy(const GasParticles& g) {
   return e;
 }
 
-// Runs `steps` global steps; returns the final gas.
-GasParticles run_sod(int threads, int steps, double* energy_change = nullptr,
+// Runs `steps` steps (global or individual); returns the final gas, predicted to the time
+// reached.
+GasParticles run_sod(int threads, int steps, bool global, double* energy_change = nullptr,
                      std::array<double, 4>* momentum = nullptr) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-  GasParticles gas = sod_tube(16);
-  const double e0 = total_energy(gas);
-  auto solver = make_sph_solver(gas, sod_settings());
+  GasParticles initial = sod_tube(16);
+  const double e0 = total_energy(initial);
+  SphSolverSettings settings = sod_settings();
+  settings.time.global_time_step = global;
+  auto solver = make_sph_solver(initial, settings);
   solver->initialise();
-  for (int s = 1; s <= steps; ++s) solver->step(solver->time_step().dt, s);
+  for (int s = 1; s <= steps; ++s) solver->step(s);
+  GasParticles gas;
+  solver->predict(settings.time.timeline.physical_time(solver->current_time()), gas, nullptr);
   if (energy_change) *energy_change = (total_energy(gas) - e0) / e0;
   if (momentum) {
     std::array<double, 4> p{0, 0, 0, 0};
@@ -252,8 +259,8 @@ GasParticles run_sod(int threads, int steps, double* energy_change = nullptr,
 }
 
 TEST(SphRun, BitwiseIdenticalForOneAndTwoThreads) {
-  const GasParticles one = run_sod(1, 15);
-  const GasParticles two = run_sod(2, 15);
+  const GasParticles one = run_sod(1, 15, false);
+  const GasParticles two = run_sod(2, 15, false);
   ASSERT_EQ(one.size(), two.size());
   for (std::size_t i = 0; i < one.size(); ++i) {
     ASSERT_EQ(one.id[i], two.id[i]);
@@ -274,7 +281,7 @@ TEST(SphRun, BitwiseIdenticalForOneAndTwoThreads) {
 TEST(SphRun, SodConservesMomentumToRoundOffAndEnergyWithinBound) {
   double de = 0;
   std::array<double, 4> p{};
-  run_sod(2, 40, &de, &p);
+  run_sod(2, 40, true, &de, &p);
   EXPECT_GT(p[3], 0.0);
   EXPECT_LT(std::abs(p[0]), 1e-13 * p[3]);
   EXPECT_LT(std::abs(p[1]), 1e-13 * p[3]);

@@ -16,7 +16,7 @@ TimeIntegration:
   time_begin: 0.
   time_end:   0.05
   dt_min:     1e-9
-  dt_max:     1e-3
+  dt_max:     1e-2       # as in SWIFT's SedovBlast_3D example
 
 Snapshots:
   basename:   sedov      # sedov_0000.hdf5 at t = 0, sedov_0001.hdf5 at t = 0.05

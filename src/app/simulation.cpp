@@ -64,10 +64,6 @@ Simulation::Simulation(RunParameters params, int threads)
   time_ = params_.time_integration.time_begin;
   grid_ = TopLevelGrid::make(state_.box, 0.0, params_.scheduler.max_top_level_cells);
   if (params_.physics.hydro == HydroChoice::sph) prepare_gas();
-  if (!params_.time_integration.global_time_step)
-    state_.notes.push_back(
-        "individual time steps are not available yet: every particle takes the smallest time "
-        "step (as with TimeIntegration:global_time_step: true)");
 }
 
 Simulation::~Simulation() = default;
@@ -106,6 +102,12 @@ void Simulation::prepare_gas() {
   s.tree.task_cell_size = params_.scheduler.cell_split_size;
   s.tree.max_top_level_cells = params_.scheduler.max_top_level_cells;
   s.tree.leaf_size = std::min(params_.scheduler.cell_split_size, params_.scheduler.leaf_size);
+  const auto& ti = params_.time_integration;
+  s.time.timeline = Timeline(ti.time_begin, ti.time_end);
+  s.time.dt_min = ti.dt_min;
+  s.time.dt_max = ti.dt_max;
+  s.time.global_time_step = ti.global_time_step;
+  s.time.limiter = ti.time_step_limiter;
   s.u_min = sph.minimal_temperature > 0.0 ? u_of_temperature(sph.minimal_temperature) : 0.0;
   hydro_ = make_sph_solver(state_.particles.gas, s);
 }
@@ -150,38 +152,20 @@ void Simulation::drift_all(ParticleStore& particles, double dt) const {
   drift_ballistic(particles.gas, state_.box, dt);
 }
 
-ParticleStore Simulation::predicted_state(double delta, SphFields* fields) const {
+ParticleStore Simulation::predicted_state(double time, SphFields* fields) const {
   ParticleStore copy = state_.particles;
   if (!hydro_) {
-    drift_all(copy, delta);
+    drift_all(copy, time - time_);
     return copy;
   }
-  drift_collisionless(copy, delta);
-  const SphFields& f = hydro_->fields();
-  GasParticles& g = copy.gas;
-  const Box& box = state_.box;
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    // Second order in delta with the accelerations of the last force computation.
-    g.x[i] += delta * (g.vx[i] + 0.5 * delta * f.ax[i]);
-    g.y[i] += delta * (g.vy[i] + 0.5 * delta * f.ay[i]);
-    g.z[i] += delta * (g.vz[i] + 0.5 * delta * f.az[i]);
-    g.vx[i] += delta * f.ax[i];
-    g.vy[i] += delta * f.ay[i];
-    g.vz[i] += delta * f.az[i];
-    g.u[i] += delta * f.du_dt[i];
-    if (box.periodic) {
-      g.x[i] = box.wrap(g.x[i], 0);
-      if (box.dimension > 1) g.y[i] = box.wrap(g.y[i], 1);
-      if (box.dimension > 2) g.z[i] = box.wrap(g.z[i], 2);
-    }
-  }
-  if (fields) *fields = f;
+  drift_collisionless(copy, time - time_);
+  hydro_->predict(time, copy.gas, fields);
   return copy;
 }
 
 ConservedQuantities Simulation::totals_at(double time) const {
-  if (time == time_) return conserved_quantities(state_.particles);
-  return conserved_quantities(predicted_state(time - time_, nullptr));
+  if (time == time_ && !hydro_) return conserved_quantities(state_.particles);
+  return conserved_quantities(predicted_state(time, nullptr));
 }
 
 SnapshotContent Simulation::snapshot_content(double time) const {
@@ -266,7 +250,7 @@ CellOccupancy occupancy_from_tree(const CellTree& tree, const KinematicArrays& p
 
 void Simulation::write_snapshot_at(double time) {
   SphFields fields;
-  ParticleStore copy = predicted_state(time - time_, hydro_ ? &fields : nullptr);
+  ParticleStore copy = predicted_state(time, hydro_ ? &fields : nullptr);
   SnapshotContent content = snapshot_content(time);
   if (copy.gas.size()) {
     SnapshotParticleType t{.type = ParticleType::gas};
@@ -344,46 +328,41 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
   const Timeline timeline(t_begin, t_end);
   IntegerTime ti = 0;
   auto last_progress = Clock::now();
-  const std::uint64_t n_total = state_.particles.total_count();
+  // Without forces the collisionless particles only drift: the step is dt_max.
+  const int ballistic_bin = std::max(timeline.bin_for_time_step(ti_params.dt_max), 0);
   while (ti < max_integer_time) {
     const auto step_start = Clock::now();
-    double dt_wanted = ti_params.dt_max;
-    if (hydro_) {
-      const TimeStepChoice choice = hydro_->time_step();
-      if (choice.dt < ti_params.dt_min)
-        throw PhysicsError("step " + std::to_string(summary.steps + 1) +
-                           ": the time step of gas particle ID " +
-                           std::to_string(state_.particles.gas.id[choice.particle]) +
-                           " (index " + std::to_string(choice.particle) + ") is " +
-                           format_double(choice.dt) + ", below TimeIntegration:dt_min = " +
-                           format_double(ti_params.dt_min));
-      dt_wanted = std::min(dt_wanted, choice.dt);
-    }
-    int bin = std::min(timeline.bin_for_time_step(dt_wanted), largest_bin_allowed_at(ti));
-    bin = std::max(bin, 0);
-    const IntegerTime ti_next = ti + ticks_of_bin(bin);
+    const IntegerTime ti_next =
+        hydro_ ? hydro_->next_end()
+               : ti + ticks_of_bin(std::min(ballistic_bin, largest_bin_allowed_at(ti)));
     const double t_next = timeline.physical_time(ti_next);
     const double dt = t_next - time_;
     outputs_before(t_next, false);
 
     const std::int64_t step = summary.steps + 1;
+    StepRecord r{.step = step, .dt = dt};
     if (hydro_) {
       if (task_dump_step && *task_dump_step == step)
         hydro_->dump_next_step("task_dump_step_" + std::to_string(step));
-      hydro_->step(dt, step);
+      hydro_->step(step);
       drift_collisionless(state_.particles, dt);
+      const StepStatistics& s = hydro_->last_step();
+      r.min_bin = s.min_bin;
+      r.max_bin = s.max_bin;
+      r.updates = s.active;
+      r.rebuilt = s.rebuilt;
+      r.interactions = s.interactions;
     } else {
       drift_all(state_.particles, dt);
+      r.min_bin = r.max_bin = std::min(ballistic_bin, largest_bin_allowed_at(ti));
+      r.updates = state_.particles.total_count();
     }
     ti = ti_next;
     time_ = t_next;
     summary.steps = step;
-    summary.particle_updates += n_total;
-
-    StepRecord r{.step = step, .time = time_, .dt = dt, .min_bin = bin, .max_bin = bin,
-                 .updates = n_total, .wall_ms = 1e3 * seconds_since(step_start),
-                 .rebuilt = hydro_ && hydro_->rebuilt_in_last_step(),
-                 .interactions = hydro_ ? hydro_->interactions_in_last_step() : 0};
+    summary.particle_updates += r.updates;
+    r.time = time_;
+    r.wall_ms = 1e3 * seconds_since(step_start);
     step_log.write(r);
     std::cout << StepLog::format(r) << "\n";
     outputs_before(time_, true);
@@ -397,8 +376,12 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
     }
   }
   summary.wall_seconds = seconds_since(start);
+  const double all_every_step =
+      static_cast<double>(summary.steps) * static_cast<double>(state_.particles.total_count());
   std::cout << "Run finished: " << summary.steps << " steps, " << summary.particle_updates
-            << " particle updates, " << summary.snapshots_written << " snapshots";
+            << " particle updates (" << format_double(100.0 * static_cast<double>(summary.particle_updates) /
+                                                      std::max(all_every_step, 1.0))
+            << " % of particles x steps), " << summary.snapshots_written << " snapshots";
   if (hydro_) std::cout << ", " << hydro_->rebuild_count() << " tree rebuilds";
   std::cout << ", " << format_duration(summary.wall_seconds) << " wall time.\n";
   return summary;

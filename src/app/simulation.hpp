@@ -46,9 +46,9 @@ class Simulation {
   void prepare_gas();
   void write_snapshot_at(double time);
   SnapshotContent snapshot_content(double time) const;
-  // The state advanced by delta from the current time with the current accelerations, for
-  // outputs between steps; the run's state is not touched.
-  ParticleStore predicted_state(double delta, SphFields* fields) const;
+  // The state at `time` (every particle drifted there, velocities and energies predicted),
+  // for outputs between steps; the run's state is not touched.
+  ParticleStore predicted_state(double time, SphFields* fields) const;
   void drift_collisionless(ParticleStore& particles, double dt) const;
   void drift_all(ParticleStore& particles, double dt) const;
   ConservedQuantities totals_at(double time) const;

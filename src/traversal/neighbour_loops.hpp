@@ -37,6 +37,7 @@ struct Reach {
 struct LeafExtents {
   const BoundingBox* box;
   const double* max_reach_squared = nullptr;  // per leaf, for symmetric interactions
+  const std::uint8_t* visit = nullptr;  // per leaf, if given: only leaves marked non-zero
 };
 
 // Sum over the neighbours of one particle i (in `leaf`) of pair(i, j, separation). Candidates
@@ -84,6 +85,7 @@ inline Sum gather_particle(const CellTree& tree, const Leaf& leaf, std::size_t i
   const auto leaves = tree.leaves();
   for (const LeafNeighbour& nb : tree.leaf_neighbours(leaf)) {
     // Positions of i relative to the shifted image of the neighbour leaf.
+    if (extents.visit && !extents.visit[nb.leaf]) continue;
     const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
     const double leaf_limit =
         extents.max_reach_squared

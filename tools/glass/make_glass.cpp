@@ -183,6 +183,10 @@ SphSolverSettings relaxation_settings(const GlassOptions& o) {
   // h iterations in a random load can settle on a tight clump of a few particles; the
   // relaxation spreads such clumps, so the solver must not stop on them.
   s.min_neighbours = 1;
+  // Relaxation is one global step after another; the timeline only has to be long enough
+  // for o.steps steps of the sound crossing of a few particle spacings.
+  s.time.global_time_step = true;
+  s.time.timeline = Timeline(0.0, 1e3 * o.steps * mean_spacing(o) / s.eos.sound_speed(1.0));
   // As kestrel sets them from its default Scheduler parameters.
   s.tree.task_cell_size = 400;
   s.tree.leaf_size = 48;
@@ -211,8 +215,9 @@ RelaxResult relax(GasParticles& gas, const GlassOptions& o) {
               gas.size(), r.before.rms, r.before.max_abs, c, tau);
   double t = 0.0;
   while (r.after.rms >= o.tolerance && r.steps < o.steps) {
-    const double dt = solver->time_step().dt;
-    solver->step(dt, r.steps + 1);
+    const double t_before = settings.time.timeline.physical_time(solver->current_time());
+    solver->step(r.steps + 1);
+    const double dt = settings.time.timeline.physical_time(solver->current_time()) - t_before;
     ++r.steps;
     t += dt;
     const double damping = std::exp(-dt / tau);

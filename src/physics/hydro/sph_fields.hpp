@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/output_field.hpp"
+#include "core/timeline.hpp"
 
 namespace kestrel {
 
@@ -35,12 +36,21 @@ struct SphFields {
   std::vector<double> xsph_x, xsph_y, xsph_z;  // XSPH velocity correction per unit epsilon
   // Bookkeeping for rebuilds: distance drifted since the last rebuild (an upper bound).
   std::vector<double> drift_since_rebuild;
+  // The particle's own step on the integer timeline: [ti_begin, ti_end], in bin time_bin
+  // (ti_end - ti_begin = 2^time_bin unless the time-step limiter shortened the step).
+  std::vector<IntegerTime> ti_begin, ti_end;
+  std::vector<TimeBin> time_bin;
+  std::vector<TimeBin> min_neighbour_bin;  // smallest bin among its neighbours (force loop)
+  // Position correction owed by a limiter wake-up, applied by the next drift (a wake-up
+  // changes the half-step velocity the earlier part of the step was drifted with).
+  std::vector<double> pending_dx, pending_dy, pending_dz;
 
   template <class F>
   void for_each_array(F&& f) {
     f(vx_pred); f(vy_pred); f(vz_pred); f(u_pred); f(rho); f(drho_dh); f(omega); f(div_v);
     f(curl_v); f(neighbours); f(P); f(c); f(balsara); f(pressure_term); f(support_squared); f(h_inv); f(ax); f(ay); f(az); f(du_dt); f(v_sig); f(xsph_x); f(xsph_y); f(xsph_z);
-    f(drift_since_rebuild);
+    f(drift_since_rebuild); f(ti_begin); f(ti_end); f(time_bin); f(min_neighbour_bin);
+    f(pending_dx); f(pending_dy); f(pending_dz);
   }
   void resize(std::size_t n) {
     for_each_array([n](auto& a) { a.resize(n); });

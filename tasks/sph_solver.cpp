@@ -58,6 +58,12 @@ struct CellState {
   IntegerTime ti_drift = 0;    // its particles' positions are at this time
   IntegerTime ti_end_min = 0;  // the earliest end of its particles' steps
   int min_new_bin = max_time_bin + 1;  // smallest bin given to its active particles this step
+  // For the rebuild check of cells nobody reads: a bound on how far its particles are from
+  // where the tree was built, max_drift + max_speed (t - t_drift) + max_pending.
+  double max_drift = 0;    // largest drift since the rebuild, at ti_drift
+  double max_speed = 0;    // largest drift speed |v + eps xsph|
+  double max_pending = 0;  // largest limiter position correction owed
+  double drift_allowed = 0;  // smallest allowance among its leaves
 };
 
 // A time bin as a non-negative "depth" max_time_bin - bin, so that the smallest bin among
@@ -304,7 +310,29 @@ class SphSolverImpl final : public HydroSolver {
         }
       }
     });
-    return needed.load();
+    if (needed.load()) return true;
+    // The cells nobody reads in this step are not drifted, but their particles move all the
+    // same: a fast particle in a sleeping cell must not get into reach of an active particle
+    // without the neighbour lists knowing.
+    const double t = timeline_.physical_time(now_);
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      const CellState& st = cell_state_[c];
+      if (cell_needed_[c] || st.ti_drift == now_) continue;
+      const double dt = t - timeline_.physical_time(st.ti_drift);
+      if (st.max_drift + st.max_speed * dt + st.max_pending > st.drift_allowed) return true;
+    }
+    return false;
+  }
+
+  // The largest drift speed in a cell (after its kicks or wake-ups change velocities).
+  double max_drift_speed(std::size_t c) const {
+    const TaskCell& cell = tree_.task_cells()[c];
+    double v2 = 0.0;
+    for (std::int32_t ii = cell.begin; ii < cell.end; ++ii) {
+      const auto w = drift_velocity(static_cast<std::size_t>(ii));
+      v2 = std::max(v2, w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    }
+    return std::sqrt(v2);
   }
 
   void drift_every_cell() {
@@ -342,9 +370,15 @@ class SphSolverImpl final : public HydroSolver {
     const std::size_t nc = cells.size();
     reports_.assign(nc, CellReport{});
     cell_state_.assign(nc, CellState{});
+    const auto leaves = tree_.leaves();
     for (std::size_t c = 0; c < nc; ++c) {
-      cell_state_[c].ti_drift = now_;
-      cell_state_[c].ti_end_min = earliest_end(c);
+      CellState& st = cell_state_[c];
+      st.ti_drift = now_;
+      st.ti_end_min = earliest_end(c);
+      st.max_speed = max_drift_speed(c);
+      st.drift_allowed = INFINITY;
+      for (std::int32_t l = cells[c].leaf_begin; l < cells[c].leaf_end; ++l)
+        st.drift_allowed = std::min(st.drift_allowed, leaves[l].drift_allowed);
     }
     cell_active_.assign(nc, 0);
     cell_needed_.assign(nc, 0);
@@ -556,6 +590,7 @@ class SphSolverImpl final : public HydroSolver {
       if (!iso) gas_.u[i] = std::max(gas_.u[i] + half * fields_.du_dt[i], settings_.u_min);
     }
     cell_state_[c].ti_end_min = earliest_end(c);
+    cell_state_[c].max_speed = max_drift_speed(c);
   }
 
   // Drifts the cell from its drift time to now_: positions with the half-step (XSPH)
@@ -604,6 +639,11 @@ class SphSolverImpl final : public HydroSolver {
       update_leaf_box(static_cast<std::size_t>(l));
       update_leaf_reach(static_cast<std::size_t>(l));
     }
+    double max_drift = 0.0;
+    for (std::int32_t i = cell.begin; i < cell.end; ++i)
+      max_drift = std::max(max_drift, fields_.drift_since_rebuild[i]);
+    state.max_drift = max_drift;
+    state.max_pending = 0.0;
     state.ti_drift = now_;
   }
 
@@ -895,7 +935,17 @@ class SphSolverImpl final : public HydroSolver {
         woke = true;
       }
     }
-    if (woke) cell_state_[c].ti_end_min = earliest_end(c);
+    if (woke) {
+      CellState& st = cell_state_[c];
+      st.ti_end_min = earliest_end(c);
+      st.max_speed = max_drift_speed(c);
+      for (std::int32_t i = cell.begin; i < cell.end; ++i) {
+        const double p2 = fields_.pending_dx[i] * fields_.pending_dx[i] +
+                          fields_.pending_dy[i] * fields_.pending_dy[i] +
+                          fields_.pending_dz[i] * fields_.pending_dz[i];
+        st.max_pending = std::max(st.max_pending, std::sqrt(p2));
+      }
+    }
   }
 
   void wake(std::size_t j, IntegerTime wake_at, int bin) {

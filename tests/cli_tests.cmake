@@ -68,7 +68,7 @@ kestrel_cli_test(dry_run_subdir --copy ${kestrel_cli_params}/good_sph.yml
 # Free-streaming particles (hydro: none): 8 steps, snapshots at t = 0, 0.5, 1; a -P override.
 kestrel_cli_test(run_free_streaming --copy ${kestrel_cli_params}/good.yml
   --copy ${kestrel_cli_fixtures}/good.hdf5
-  --stdout [=[^Run finished: 8 steps, 4096 particle updates \(100 % of particles x steps\), 3 snapshots]=]
+  --stdout [=[^Run finished: 8 steps, 4096 particle updates \(100.0 % of particles x steps\), 3 snapshots]=]
   --file used_parameters.yml [=[^  hydro: none$]=]
   --file used_parameters.yml [=[^  self_gravity: false  # default$]=]
   --file used_parameters.yml [=[^  dt_max: 0\.125$]=]
@@ -88,7 +88,7 @@ kestrel_cli_test(run_free_streaming --copy ${kestrel_cli_params}/good.yml
 # SPH on 1000 particles, 16 steps; -P overrides of a number and of a default.
 kestrel_cli_test(run_sph --copy ${kestrel_cli_params}/good_sph.yml
   --copy ${kestrel_cli_fixtures}/good_sph.hdf5
-  --stdout [=[^Run finished: 16 steps, 16000 particle updates \(100 % of particles x steps\), 2 snapshots]=]
+  --stdout [=[^Run finished: 16 steps, 16000 particle updates \(100.0 % of particles x steps\), 2 snapshots]=]
   --file used_parameters.yml [=[^  hydro: sph$]=]
   --file used_parameters.yml [=[^  resolution_eta: 1\.3$]=]
   --file used_parameters.yml [=[^  viscosity_alpha: 0\.8$]=]

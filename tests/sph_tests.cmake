@@ -1,2 +1,4 @@
 kestrel_add_gtest(test_sph_engine test_sph_engine.cpp)
 target_link_libraries(test_sph_engine PRIVATE kestrel_tasks kestrel_traversal)
+kestrel_add_gtest(test_individual_steps test_individual_steps.cpp)
+target_link_libraries(test_individual_steps PRIVATE kestrel_tasks kestrel_traversal)

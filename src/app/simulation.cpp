@@ -40,6 +40,12 @@ std::string format_duration(double s) {
   return buf;
 }
 
+std::string percent(double part, double whole) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * part / std::max(whole, 1.0));
+  return buf;
+}
+
 InitialConditionsContext ic_context(const RunParameters& p) {
   InitialConditionsContext c;
   c.internal_units = p.internal_units;
@@ -379,9 +385,9 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
   const double all_every_step =
       static_cast<double>(summary.steps) * static_cast<double>(state_.particles.total_count());
   std::cout << "Run finished: " << summary.steps << " steps, " << summary.particle_updates
-            << " particle updates (" << format_double(100.0 * static_cast<double>(summary.particle_updates) /
-                                                      std::max(all_every_step, 1.0))
-            << " % of particles x steps), " << summary.snapshots_written << " snapshots";
+            << " particle updates (" << percent(static_cast<double>(summary.particle_updates),
+                                                all_every_step)
+            << " of particles x steps), " << summary.snapshots_written << " snapshots";
   if (hydro_) std::cout << ", " << hydro_->rebuild_count() << " tree rebuilds";
   std::cout << ", " << format_duration(summary.wall_seconds) << " wall time.\n";
   return summary;

@@ -1,0 +1,282 @@
+// Individual time steps: two populations stepping in their own bins, active-only steps against
+// a brute-force evaluation of everything at the current time, the limiter's invariant, and
+// independence of the thread count.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "physics/hydro/sph_equations.hpp"
+#include "tasks/sph_solver.hpp"
+#include "traversal/neighbour_loops.hpp"
+
+using namespace kestrel;
+
+namespace {
+
+using Kernel = CubicSpline<3>;
+
+// A slightly perturbed cubic lattice in the unit periodic box moving with bulk_velocity: hot
+// (u_hot) where x < 0.25 and cold (u_cold) elsewhere, or hot only within `hot_radius` of the
+// centre when that is positive.
+GasParticles two_temperature_box(int n_side, double u_hot, double u_cold, double hot_radius = 0,
+                                 std::array<double, 3> bulk_velocity = {0, 0, 0}) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.1, 0.1);
+  GasParticles g;
+  const std::size_t n = static_cast<std::size_t>(n_side) * n_side * n_side;
+  g.resize(n);
+  const double dx = 1.0 / n_side;
+  std::size_t k = 0;
+  for (int a = 0; a < n_side; ++a)
+    for (int b = 0; b < n_side; ++b)
+      for (int c = 0; c < n_side; ++c, ++k) {
+        g.x[k] = (a + 0.5 + jitter(rng)) * dx;
+        g.y[k] = (b + 0.5 + jitter(rng)) * dx;
+        g.z[k] = (c + 0.5 + jitter(rng)) * dx;
+        g.vx[k] = bulk_velocity[0];
+        g.vy[k] = bulk_velocity[1];
+        g.vz[k] = bulk_velocity[2];
+        g.mass[k] = 1.0 / static_cast<double>(n);
+        g.h[k] = 1.2348 * dx;
+        const double rx = g.x[k] - 0.5, ry = g.y[k] - 0.5, rz = g.z[k] - 0.5;
+        const bool hot = hot_radius > 0 ? rx * rx + ry * ry + rz * rz < hot_radius * hot_radius
+                                        : g.x[k] < 0.25;
+        g.u[k] = hot ? u_hot : u_cold;
+        g.id[k] = k + 1;
+      }
+  return g;
+}
+
+SphSolverSettings box_settings(bool limiter, int task_cell_size = 64) {
+  SphSolverSettings s;
+  s.box.size = {1.0, 1.0, 1.0};
+  s.box.periodic = true;
+  s.box.dimension = 3;
+  s.tree.task_cell_size = task_cell_size;
+  s.tree.leaf_size = std::min(16, task_cell_size);
+  s.tree.max_top_level_cells = 4;
+  s.time.timeline = Timeline(0.0, 1.0);
+  s.time.dt_max = 1.0;
+  s.time.limiter = limiter;
+  return s;
+}
+
+double now_of(const HydroSolver& solver, const SphSolverSettings& s) {
+  return s.time.timeline.physical_time(solver.current_time());
+}
+
+// Density and force of the particles marked `active`, summed over every particle and periodic
+// image at the positions and velocities of `g` (the state predicted to now), with the
+// solver's own density-loop results for the partners (for inactive ones: as predicted to now
+// by the drift).
+struct Reference {
+  std::vector<double> rho, ax, ay, az, du_dt;
+};
+
+Reference brute_force_active(const GasParticles& g, const SphFields& f,
+                             const std::vector<char>& active, const SphSolverSettings& s) {
+  const std::size_t n = g.size();
+  Reference r;
+  r.rho.assign(n, 0.0);
+  r.ax.assign(n, 0.0);
+  r.ay.assign(n, 0.0);
+  r.az.assign(n, 0.0);
+  r.du_dt.assign(n, 0.0);
+  const ViscosityParameters visc{s.sph.viscosity_alpha, s.sph.viscosity_beta};
+  auto fp = [&](std::size_t i) {
+    return force_particle<Kernel>(g.h[i], f.rho[i], f.P[i], f.omega[i], f.c[i], f.balsara[i]);
+  };
+  // The velocities at now: for active particles as the drift predicted them (they have been
+  // kicked since), for the others from their kicked velocities.
+  auto vx = [&](std::size_t j) { return active[j] ? f.vx_pred[j] : g.vx[j]; };
+  auto vy = [&](std::size_t j) { return active[j] ? f.vy_pred[j] : g.vy[j]; };
+  auto vz = [&](std::size_t j) { return active[j] ? f.vz_pred[j] : g.vz[j]; };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!active[i]) continue;
+    const double H = Kernel::gamma * g.h[i];
+    DensityIncrement d{};
+    ForceIncrement a{};
+    const auto pi = fp(i);
+    for (int sx = -1; sx <= 1; ++sx)
+      for (int sy = -1; sy <= 1; ++sy)
+        for (int sz = -1; sz <= 1; ++sz)
+          for (std::size_t j = 0; j < n; ++j) {
+            const double dx = g.x[i] - (g.x[j] + sx), dy = g.y[i] - (g.y[j] + sy),
+                         dz = g.z[i] - (g.z[j] + sz);
+            const PairSeparation sep{dx, dy, dz, dx * dx + dy * dy + dz * dz};
+            const RelativeVelocity v{vx(i) - vx(j), vy(i) - vy(j), vz(i) - vz(j)};
+            accumulate(d, density_pair<Kernel>(sep, KernelScale<Kernel>::from_h(g.h[i]), H * H,
+                                               g.mass[j], v));
+            accumulate(a, force_pair<Kernel>(sep, pi, fp(j), g.mass[j], v, visc));
+          }
+    r.rho[i] = d.rho;
+    r.ax[i] = a.ax;
+    r.ay[i] = a.ay;
+    r.az[i] = a.az;
+    r.du_dt[i] = a.du_dt;
+  }
+  return r;
+}
+
+// A hot slab (u = 100, a quarter of the box) next to cold gas (u = 1): sound speeds differ by 10, so the bins by
+// about 3. Small task cells, so that many cells only hold sleeping particles. Without the
+// limiter each population keeps its own bins; every step updates exactly
+// the particles whose step ends, leaves the others' kicked velocities and energies untouched,
+// and gives the active ones the density and force that a brute-force sum over all particles
+// at the current time gives. The whole box moves (Galilean invariance), so a sleeping
+// neighbour read where it was, not where it is, shows.
+TEST(IndividualSteps, PopulationsStepInTheirOwnBinsAndActiveStepsMatchBruteForce) {
+  GasParticles gas = two_temperature_box(12, 100.0, 1.0, 0.0, {2.0, -1.5, 1.0});
+  const SphSolverSettings s = box_settings(false, 16);
+  auto solver = make_sph_solver(gas, s);
+  solver->initialise();
+  const SphFields& f = solver->fields();
+  auto bins_of = [&](bool hot) {
+    int lo = max_time_bin, hi = 0;
+    for (std::size_t i = 0; i < gas.size(); ++i)
+      if ((gas.u[i] > 10.0) == hot) {
+        lo = std::min(lo, int{f.time_bin[i]});
+        hi = std::max(hi, int{f.time_bin[i]});
+      }
+    return std::pair{lo, hi};
+  };
+  const auto [hot_lo, hot_hi] = bins_of(true);
+  const auto [cold_lo, cold_hi] = bins_of(false);
+  std::printf("bins: hot %d..%d, cold %d..%d\n", hot_lo, hot_hi, cold_lo, cold_hi);
+  EXPECT_LE(hot_hi + 2, cold_hi);  // the cold far side steps at least 4 times longer
+
+  int checked_with_cold_active = 0, steps = 0;
+  std::uint64_t updates = 0;
+  while (checked_with_cold_active < 2 && steps < 100) {
+    // What should happen, by particle ID.
+    std::map<std::uint64_t, bool> will_be_active, slow;
+    std::map<std::uint64_t, std::array<double, 4>> kicked;
+    const IntegerTime next = solver->next_end();
+    for (std::size_t i = 0; i < gas.size(); ++i) {
+      will_be_active[gas.id[i]] = f.ti_end[i] == next;
+      slow[gas.id[i]] = f.time_bin[i] >= hot_hi + 2;
+      kicked[gas.id[i]] = {gas.vx[i], gas.vy[i], gas.vz[i], gas.u[i]};
+    }
+    solver->step(++steps);
+    ASSERT_EQ(solver->current_time(), next);
+    std::vector<char> active(gas.size());
+    bool cold_active = false;
+    std::uint64_t n_active = 0;
+    for (std::size_t i = 0; i < gas.size(); ++i) {
+      active[i] = will_be_active.at(gas.id[i]);
+      n_active += active[i] ? 1 : 0;
+      if (active[i]) {
+        ASSERT_EQ(f.ti_begin[i], next) << "particle " << gas.id[i];
+        ASSERT_EQ(f.ti_end[i], next + ticks_of_bin(f.time_bin[i]));
+        cold_active = cold_active || slow.at(gas.id[i]);
+      } else {
+        const auto& k = kicked.at(gas.id[i]);
+        ASSERT_EQ(gas.vx[i], k[0]);
+        ASSERT_EQ(gas.vy[i], k[1]);
+        ASSERT_EQ(gas.vz[i], k[2]);
+        ASSERT_EQ(gas.u[i], k[3]);
+        ASSERT_GT(f.ti_end[i], next);
+      }
+    }
+    ASSERT_EQ(n_active, solver->last_step().active);
+    updates += n_active;
+    // Brute force on the first step and whenever the slow (far cold) particles are active.
+    if (steps == 1 || cold_active) {
+      GasParticles now;
+      solver->predict(now_of(*solver, s), now, nullptr);
+      const Reference r = brute_force_active(now, f, active, s);
+      double a_scale = 0, du_scale = 0;
+      for (std::size_t i = 0; i < gas.size(); ++i) {
+        a_scale = std::max({a_scale, std::abs(r.ax[i]), std::abs(r.ay[i]), std::abs(r.az[i])});
+        du_scale = std::max(du_scale, std::abs(r.du_dt[i]));
+      }
+      for (std::size_t i = 0; i < gas.size(); ++i) {
+        if (!active[i]) continue;
+        ASSERT_NEAR(f.rho[i], r.rho[i], 1e-12 * r.rho[i]) << "step " << steps << " ID " << gas.id[i];
+        ASSERT_NEAR(f.ax[i], r.ax[i], 1e-11 * a_scale) << "step " << steps << " ID " << gas.id[i];
+        ASSERT_NEAR(f.ay[i], r.ay[i], 1e-11 * a_scale) << "step " << steps << " ID " << gas.id[i];
+        ASSERT_NEAR(f.az[i], r.az[i], 1e-11 * a_scale) << "step " << steps << " ID " << gas.id[i];
+        ASSERT_NEAR(f.du_dt[i], r.du_dt[i], 1e-11 * du_scale) << "step " << steps << " ID " << gas.id[i];
+      }
+      if (cold_active) ++checked_with_cold_active;
+    }
+  }
+  // The slow particles' first step ends at 2^(hot bin + 2 or more); the expansion of the hot
+  // half then shortens most of their steps.
+  EXPECT_GE(checked_with_cold_active, 1);
+  // The hot half steps every time, the cold half rarely: well under N x steps.
+  const double fraction =
+      static_cast<double>(updates) / (static_cast<double>(steps) * static_cast<double>(gas.size()));
+  std::printf("%d steps, %llu updates (%.3f of N x steps)\n", steps,
+              static_cast<unsigned long long>(updates), fraction);
+  EXPECT_LT(fraction, 0.75);
+}
+
+// A hot sphere in a cold box (sound speeds differ by 30): after every step, no particle that
+// was just active has a sleeping neighbour in a bin more than 2 above its own, unless that
+// neighbour was woken to end its step no later than the active particle's next step end.
+TEST(IndividualSteps, LimiterWakesSleepingNeighbours) {
+  GasParticles gas = two_temperature_box(12, 900.0, 1.0, 0.15);
+  const SphSolverSettings s = box_settings(true);
+  auto solver = make_sph_solver(gas, s);
+  solver->initialise();
+  const SphFields& f = solver->fields();
+  std::uint64_t woken = 0;
+  for (int step = 1; step <= 40; ++step) {
+    solver->step(step);
+    woken += solver->last_step().woken;
+    const IntegerTime now = solver->current_time();
+    GasParticles at;
+    solver->predict(now_of(*solver, s), at, nullptr);
+    for (std::size_t i = 0; i < gas.size(); ++i) {
+      if (f.ti_begin[i] != now) continue;  // only the particles just active
+      const double H2 = Kernel::gamma * Kernel::gamma * at.h[i] * at.h[i];
+      for (std::size_t j = 0; j < gas.size(); ++j) {
+        double dx = std::remainder(at.x[i] - at.x[j], 1.0);
+        double dy = std::remainder(at.y[i] - at.y[j], 1.0);
+        double dz = std::remainder(at.z[i] - at.z[j], 1.0);
+        if (dx * dx + dy * dy + dz * dz >= H2 || f.ti_begin[j] == now) continue;
+        const bool limited = f.time_bin[j] <= f.time_bin[i] + 2;
+        const bool wakes_in_time = f.ti_end[j] <= now + ticks_of_bin(f.time_bin[i]);
+        ASSERT_TRUE(limited || wakes_in_time)
+            << "step " << step << ": ID " << gas.id[j] << " in bin " << int{f.time_bin[j]}
+            << " (step end " << f.ti_end[j] << ") next to ID " << gas.id[i] << " in bin "
+            << int{f.time_bin[i]} << " at " << now;
+      }
+    }
+  }
+  std::printf("limiter woke %llu particles in 40 steps\n", static_cast<unsigned long long>(woken));
+  EXPECT_GT(woken, 0u);
+}
+
+GasParticles run_hot_sphere(int threads, int steps) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  GasParticles gas = two_temperature_box(12, 900.0, 1.0, 0.15);
+  const SphSolverSettings s = box_settings(true);
+  auto solver = make_sph_solver(gas, s);
+  solver->initialise();
+  for (int step = 1; step <= steps; ++step) solver->step(step);
+  return gas;
+}
+
+TEST(IndividualSteps, BitwiseIdenticalForOneAndTwoThreads) {
+  const GasParticles one = run_hot_sphere(1, 30);
+  const GasParticles two = run_hot_sphere(2, 30);
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    ASSERT_EQ(one.id[i], two.id[i]);
+    ASSERT_EQ(one.x[i], two.x[i]) << i;
+    ASSERT_EQ(one.y[i], two.y[i]) << i;
+    ASSERT_EQ(one.z[i], two.z[i]) << i;
+    ASSERT_EQ(one.vx[i], two.vx[i]) << i;
+    ASSERT_EQ(one.vy[i], two.vy[i]) << i;
+    ASSERT_EQ(one.vz[i], two.vz[i]) << i;
+    ASSERT_EQ(one.u[i], two.u[i]) << i;
+    ASSERT_EQ(one.h[i], two.h[i]) << i;
+  }
+}
+
+}  // namespace

@@ -48,6 +48,8 @@ struct CellReport {
   bool tree_limited = false;  // some h wanted to grow beyond what the tree was built for
   std::uint64_t interactions = 0;
   std::uint64_t active = 0, woken = 0;
+  std::uint64_t few_neighbours = 0;   // particles below min_neighbours
+  std::string first_few_neighbours;   // the first of them
   int min_bin = max_time_bin + 1, max_bin = -1;  // of the steps that ended
 
   void reset() { *this = CellReport{}; }
@@ -158,14 +160,20 @@ class SphSolverImpl final : public HydroSolver {
     now_ = next_end_;
     stats_ = StepStatistics{};
     select_cells();
-    if (force_rebuild_ || needs_rebuild()) {
+    // The drift first: its tasks find whether a particle left what its leaf's neighbour list
+    // allows, or an h outgrew the leaf's planned radius; then the tree is rebuilt (from every
+    // particle drifted to now) before any neighbour loop runs.
+    run_step_graph(drift_phase);
+    bool rebuild_due = force_rebuild_ || sleeping_cells_need_rebuild();
+    for (std::int32_t c : needed_cells_) rebuild_due = rebuild_due || reports_[c].tree_limited;
+    if (rebuild_due) {
       drift_every_cell();
       rebuild();
       select_cells();
       stats_.rebuilt = true;
     }
     force_rebuild_ = false;
-    run_step_graph(drift_phase | density_phase | force_phase | (limiter_ ? limiter_phase : 0u));
+    run_step_graph(density_phase | force_phase | (limiter_ ? limiter_phase : 0u));
     force_rebuild_ = collect_reports(step_number);
     finish_step();
   }
@@ -282,40 +290,13 @@ class SphSolverImpl final : public HydroSolver {
 
   // --- Rebuild ------------------------------------------------------------------------------
 
-  // Whether drifting the cells read in this step to now_ would take a particle beyond what
-  // its leaf's neighbour list allows, or grow an h beyond the leaf's planned radius.
-  bool needs_rebuild() const {
-    std::atomic<bool> needed{false};
-    const auto cells = tree_.task_cells();
-    const auto leaves = tree_.leaves();
-    tbb::parallel_for(std::size_t{0}, needed_cells_.size(), [&](std::size_t k) {
-      const TaskCell& cell = cells[needed_cells_[k]];
-      const double dt = timeline_.physical_time(now_) -
-                        timeline_.physical_time(cell_state_[needed_cells_[k]].ti_drift);
-      for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
-        const Leaf& leaf = leaves[l];
-        for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
-          const auto i = static_cast<std::size_t>(ii);
-          const auto w = drift_velocity(i);
-          const double pending = std::sqrt(fields_.pending_dx[i] * fields_.pending_dx[i] +
-                                           fields_.pending_dy[i] * fields_.pending_dy[i] +
-                                           fields_.pending_dz[i] * fields_.pending_dz[i]);
-          const double drift = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * dt + pending;
-          const double growth = std::exp(std::abs(fields_.div_v[i]) * dt / nu) * 1.05;
-          if (fields_.drift_since_rebuild[i] + drift > leaf.drift_allowed ||
-              K::gamma * gas_.h[i] * growth > leaf.radius) {
-            needed.store(true, std::memory_order_relaxed);
-            return;
-          }
-        }
-      }
-    });
-    if (needed.load()) return true;
-    // The cells nobody reads in this step are not drifted, but their particles move all the
-    // same: a fast particle in a sleeping cell must not get into reach of an active particle
-    // without the neighbour lists knowing.
+  // Whether a cell nobody reads in this step may have particles beyond what the neighbour
+  // lists allow. Such cells are not drifted, but their particles move all the same: a fast
+  // particle in a sleeping cell must not get into reach of an active particle without the
+  // lists knowing. (The cells that are drifted check their particles in the drift itself.)
+  bool sleeping_cells_need_rebuild() const {
     const double t = timeline_.physical_time(now_);
-    for (std::size_t c = 0; c < cells.size(); ++c) {
+    for (std::size_t c = 0; c < cell_state_.size(); ++c) {
       const CellState& st = cell_state_[c];
       if (cell_needed_[c] || st.ti_drift == now_) continue;
       const double dt = t - timeline_.physical_time(st.ti_drift);
@@ -383,6 +364,7 @@ class SphSolverImpl final : public HydroSolver {
     cell_active_.assign(nc, 0);
     cell_needed_.assign(nc, 0);
     leaf_active_.assign(nl, 0);
+    leaf_min_new_bin_.assign(nl, max_time_bin + 1);
     active_cells_.clear();
     needed_cells_.clear();
     ids_.assign(nc, CellTasks{});
@@ -506,7 +488,7 @@ class SphSolverImpl final : public HydroSolver {
     for (std::int32_t c : needed_cells_) reports_[c].reset();
     build_graph(phases);
     constexpr std::uint32_t all_kinds = (1u << kinds::count) - 1u;
-    if (dump_prefix_) {
+    if (dump_prefix_ && (phases & force_phase)) {
       std::vector<TaskTiming> timings;
       graph_.run(all_kinds, {}, &timings);
       graph_.write_dot(dump_prefix_->string() + ".dot");
@@ -525,9 +507,13 @@ class SphSolverImpl final : public HydroSolver {
     stats_.active = stats_.woken = 0;
     stats_.min_bin = max_time_bin + 1;
     stats_.max_bin = -1;
+    std::uint64_t few = 0;
+    const std::string* first_few = nullptr;
     for (std::int32_t c : needed_cells_) {
       const CellReport& r = reports_[c];
       for (const std::string& w : r.warnings) std::cerr << "kestrel: warning: " << w << "\n";
+      if (r.few_neighbours && !first_few) first_few = &r.first_few_neighbours;
+      few += r.few_neighbours;
       limited = limited || r.tree_limited;
       stats_.interactions += r.interactions;
       stats_.active += r.active;
@@ -536,6 +522,10 @@ class SphSolverImpl final : public HydroSolver {
       stats_.max_bin = std::max(stats_.max_bin, r.max_bin);
     }
     if (stats_.active == 0) stats_.min_bin = stats_.max_bin = 0;
+    if (few)
+      std::cerr << "kestrel: warning: step " << step_number << ": " << few
+                << " particle(s) with fewer than " << min_neighbours_
+                << " neighbours inside the kernel; the first, " << *first_few << "\n";
     for (std::int32_t c : needed_cells_)
       if (!reports_[c].error.empty())
         throw PhysicsError("step " + std::to_string(step_number) + ": " + reports_[c].error);
@@ -601,6 +591,7 @@ class SphSolverImpl final : public HydroSolver {
     CellState& state = cell_state_[c];
     if (state.ti_drift == now_) return;
     const TaskCell& cell = tree_.task_cells()[c];
+    CellReport& report = reports_[c];
     const double t = timeline_.physical_time(now_);
     const double dt = t - timeline_.physical_time(state.ti_drift);
     const auto leaves = tree_.leaves();
@@ -624,8 +615,13 @@ class SphSolverImpl final : public HydroSolver {
         fields_.vz_pred[i] = gas_.vz[i] + since_mid * fields_.az[i];
         fields_.u_pred[i] = predicted_internal_energy(i, t);
         // h follows the volume: d ln h / dt = -(div v)/nu; the ghost then converges it.
-        const double h = std::min(gas_.h[i] * std::exp(-fields_.div_v[i] * dt / nu), cap);
+        const double h_free = gas_.h[i] * std::exp(-fields_.div_v[i] * dt / nu);
+        const double h = std::min(h_free, cap);
         gas_.h[i] = h;
+        // Past the leaf's drift allowance, or within 5 % of its planned radius (the ghost may
+        // want more): the tree is due for a rebuild.
+        if (fields_.drift_since_rebuild[i] > leaf.drift_allowed || 1.05 * h_free > cap)
+          report.tree_limited = true;
         if (!is_active(i)) {
           const double rho = fields_.rho[i] * std::exp(-fields_.div_v[i] * dt);
           fields_.rho[i] = rho;
@@ -752,10 +748,16 @@ class SphSolverImpl final : public HydroSolver {
                        " is not positive and finite";
       return;
     }
-    if (fields_.neighbours[i] < min_neighbours_ && report.error.empty())
-      report.error = describe(i, c) + ": only " + std::to_string(fields_.neighbours[i]) +
-                     " neighbours inside the kernel (h = " + std::to_string(h) +
-                     "); at least " + std::to_string(min_neighbours_) + " are needed";
+    // A converged h with few particles inside the support means a few particles sit very
+    // close (particle penetration in strong shocks): worth a warning. With none but itself
+    // the density is meaningless.
+    if (fields_.neighbours[i] < 2 && min_neighbours_ > 0 && report.error.empty())
+      report.error = describe(i, c) + ": no neighbour inside the kernel (h = " +
+                     std::to_string(h) + ")";
+    else if (fields_.neighbours[i] < min_neighbours_ && report.few_neighbours++ == 0)
+      report.first_few_neighbours = describe(i, c) + " has " +
+                                    std::to_string(fields_.neighbours[i]) +
+                                    " (h = " + std::to_string(h) + ")";
     const double omega = grad_h_factor(h, rho, fields_.drho_dh[i], nu);
     fields_.omega[i] = omega;
     DensityIncrement sums;
@@ -873,6 +875,8 @@ class SphSolverImpl final : public HydroSolver {
     const TimeSteppingSettings& ts = settings_.time;
     const int allowed = largest_bin_allowed_at(now_);
     int cell_min = max_time_bin + 1;
+    for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l)
+      leaf_min_new_bin_[l] = max_time_bin + 1;
     for (std::int32_t ii = cell.begin; ii < cell.end; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       if (!is_active(i)) continue;
@@ -888,6 +892,8 @@ class SphSolverImpl final : public HydroSolver {
       bin = std::max(bin, 0);
       fields_.time_bin[i] = static_cast<TimeBin>(bin);
       cell_min = std::min(cell_min, bin);
+      int& leaf_min = leaf_min_new_bin_[tree_.leaf_of(i)];
+      leaf_min = std::min(leaf_min, bin);
       // With a global step the bin is the smallest over all particles, set after the graph.
       fields_.ti_begin[i] = now_;
       if (!ts.global_time_step) fields_.ti_end[i] = now_ + ticks_of_bin(bin);
@@ -916,9 +922,15 @@ class SphSolverImpl final : public HydroSolver {
     bool woke = false;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
+      // The smallest new bin among the active leaves this leaf may interact with: most
+      // leaves of a cell next to an active one have none, and need no per-particle search.
+      int leaf_nearby = max_time_bin + 1;
+      for (const LeafNeighbour& nb : tree_.leaf_neighbours(leaf))
+        if (leaf_active_[nb.leaf]) leaf_nearby = std::min(leaf_nearby, leaf_min_new_bin_[nb.leaf]);
+      if (leaf_nearby > max_time_bin) continue;
       for (std::int32_t jj = leaf.begin; jj < leaf.end; ++jj) {
         const auto j = static_cast<std::size_t>(jj);
-        if (was_active(j) || bin[j] <= nearby + 2) continue;
+        if (was_active(j) || bin[j] <= leaf_nearby + 2) continue;
         const ActiveNeighbourBin found = gather_particle<ActiveNeighbourBin>(
             tree_, leaf, j, positions(), Reach{fields_.support_squared[j], fields_.support_squared.data()},
             LeafExtents{leaf_box_.data(), leaf_reach_squared_.data(), leaf_active_.data()},
@@ -979,6 +991,7 @@ class SphSolverImpl final : public HydroSolver {
   std::vector<CellReport> reports_;
   std::vector<CellState> cell_state_;
   std::vector<std::uint8_t> cell_active_, cell_needed_, leaf_active_;
+  std::vector<int> leaf_min_new_bin_;  // written by the time-step task of the leaf's cell
   std::vector<std::int32_t> active_cells_, needed_cells_;
   ViscosityParameters visc_;
   TimeStepLimits limits_;

@@ -37,7 +37,8 @@ struct SphSolverSettings {
   Box box;
   TimeSteppingSettings time;
   double u_min = 0.0;        // internal-energy floor (from SPH:minimal_temperature)
-  int min_neighbours = -1;   // abort below this many neighbours; -1: a quarter of the target
+  int min_neighbours = -1;   // warn below this many neighbours; -1: a quarter of the target
+                             // (a particle with none but itself is an error unless 0)
   bool iterate_h = true;     // false keeps the given h (brute-force comparisons)
 };
 

@@ -1,0 +1,178 @@
+#!/usr/bin/python3
+"""Sedov blast with individual time steps (limiter on, the default) against one global step.
+
+Runs kestrel on the same ICs (n^3 lattice, default 64^3) once with individual time steps for
+each thread count of --threads (default 2) and once with TimeIntegration:global_time_step: true
+(at the largest thread count; --no-global skips it), analyses each final snapshot with
+analyse.py against the Sedov-Taylor solution, and reports per run: steps, particle updates
+(the sum of timesteps.txt's `updates` column) and their fraction of N x steps, tree rebuilds,
+wall time (kestrel's own, from start-up to exit), L1(rho), shock-radius error, peak density and
+the total-energy change. With several thread counts it also gives the parallel efficiency.
+
+Writes, in the work folder (default examples/SedovBlast_3D/compare_n<N>/):
+  compare_time_steps.json   everything above, one object per run
+  sedov_time_steps.png      density against r for both runs and the exact solution, and the
+                            relative total-energy change against time from statistics.txt
+
+Example: examples/SedovBlast_3D/compare_time_steps.py --n 64 --threads 1,2
+"""
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+
+PYTHON = "/usr/bin/python3"
+
+
+def read_columns(path):
+    """timesteps.txt (a '#' header line naming its columns) as a dict of arrays."""
+    header, rows = None, []
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#"):
+                names = line[1:].split()
+                if names and header is None:
+                    header = names
+                continue
+            values = line.split()
+            if header and len(values) == len(header):
+                rows.append([float(v) for v in values])
+    data = np.array(rows) if rows else np.zeros((0, len(header or [])))
+    return {name: data[:, k] for k, name in enumerate(header or [])}
+
+
+def run(name, folder, ic, threads, kestrel, overrides):
+    os.makedirs(folder, exist_ok=True)
+    link = os.path.join(folder, "sedov.hdf5")
+    if not os.path.exists(link):
+        os.symlink(os.path.abspath(ic), link)
+    cmd = [kestrel, "--threads", str(threads), os.path.join(HERE, "sedov.yml")]
+    for o in overrides:
+        cmd += ["-P", o]
+    print(f"[{name}] {' '.join(cmd)}  (in {folder})", flush=True)
+    start = time.monotonic()
+    with open(os.path.join(folder, "kestrel.log"), "w") as log:
+        subprocess.run(cmd, cwd=folder, check=True, stdout=log, stderr=subprocess.STDOUT)
+    wall = time.monotonic() - start
+    finished = ""
+    with open(os.path.join(folder, "kestrel.log")) as f:
+        for line in f:
+            if line.startswith("Run finished"):
+                finished = line.strip()
+    kestrel_wall = wall
+    m = re.search(r"([0-9.]+)s wall time", finished)
+    if m:
+        kestrel_wall = float(m.group(1))
+    m = re.search(r"([0-9]+) tree rebuilds", finished)
+    rebuilds = int(m.group(1)) if m else None
+    steps = read_columns(os.path.join(folder, "timesteps.txt"))
+    analysis = subprocess.run([PYTHON, os.path.join(HERE, "analyse.py"),
+                               os.path.join(folder, "sedov_0001.hdf5"), "--no-plot",
+                               "--output-dir", folder], check=True, capture_output=True, text=True)
+    norms = json.loads(analysis.stdout.strip().splitlines()[-1])
+    n = norms["n_particles"]
+    updates = int(steps["updates"].sum())
+    return {"run": name, "threads": threads, "steps": int(steps["step"].size),
+            "particle_updates": updates,
+            "updates_fraction_of_N_steps": updates / (n * max(steps["step"].size, 1)),
+            "tree_rebuilds": rebuilds, "wall_s": kestrel_wall, "folder": folder, **norms}
+
+
+def plot(runs, png):
+    from kestrel_py import plotting, sedov
+    from kestrel_py import snapshot as snap
+    fig, axes = plotting.figure(1, 2, 12, 4.5)
+    ax_rho, ax_e = axes[0, 0], axes[0, 1]
+    re_ = np.linspace(0.0, 0.5, 2001)
+    drawn_exact = False
+    for r in runs:
+        s = snap.read_snapshot(os.path.join(r["folder"], "sedov_0001.hdf5"))
+        d = snap.radial_offsets(s.coordinates, (0.5, 0.5, 0.5), s.box_size, 3, periodic=True)
+        rad = np.sqrt(np.sum(d * d, axis=1))
+        label = f"{r['run']} ({r['threads']} thr): L1 {r['L1_rho']:.3f}, {r['wall_s']:.1f} s"
+        from kestrel_py.plotting import binned_mean
+        centres, mean, _, _, _ = binned_mean(rad, s.densities, 100, (0.0, 0.5))
+        ax_rho.plot(centres, mean, "-", lw=1.2, label=label)
+        if not drawn_exact:
+            g = s.adiabatic_index(5.0 / 3.0)
+            rho_e, _, _ = sedov.profiles(re_, s.time, 1.0, 1.0, g, 3, 1e-6)
+            ax_rho.plot(re_, rho_e, "k--", lw=1.0, label="Sedov-Taylor")
+            drawn_exact = True
+        st = snap.read_statistics(os.path.join(r["folder"], "statistics.txt"))
+        e = st["E_tot"]
+        ax_e.plot(st["Time"], (e - e[0]) / abs(e[0]), lw=1.2,
+                  label=f"{r['run']}: {r['particle_updates']:.3g} updates")
+    ax_rho.set_xlabel("r")
+    ax_rho.set_ylabel(r"binned mean density $\rho$")
+    ax_rho.set_xlim(0.0, 0.5)
+    ax_rho.legend(fontsize=7, loc="upper left")
+    ax_e.set_xlabel("time")
+    ax_e.set_ylabel(r"$(E_{tot} - E_{tot}(0)) / E_{tot}(0)$")
+    ax_e.legend(fontsize=7)
+    plotting.save(fig, png, f"Sedov 3D, N = {runs[0]['n_particles']}: individual time steps "
+                            "against one global step")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--n", type=int, default=64, help="particles per side (default 64)")
+    p.add_argument("--threads", default="2", help="thread counts for the individual-step runs")
+    p.add_argument("--no-global", action="store_true", help="skip the global-step run")
+    p.add_argument("--work-dir", default=None)
+    p.add_argument("--kestrel", default=os.path.join(ROOT, "build", "kestrel"))
+    args = p.parse_args()
+    threads = [int(t) for t in args.threads.split(",")]
+    work = os.path.abspath(args.work_dir or os.path.join(HERE, f"compare_n{args.n}"))
+    os.makedirs(work, exist_ok=True)
+    ic = os.path.join(work, "sedov.hdf5")
+    if not os.path.exists(ic):
+        subprocess.run([PYTHON, os.path.join(HERE, "makeIC.py"), "--n", str(args.n), "-o", ic],
+                       check=True)
+    runs = [run("individual", os.path.join(work, f"individual_{t}threads"), ic, t, args.kestrel,
+                []) for t in threads]
+    if not args.no_global:
+        runs.append(run("global", os.path.join(work, f"global_{max(threads)}threads"), ic,
+                        max(threads), args.kestrel, ["TimeIntegration:global_time_step:1"]))
+    one = {r["threads"]: r for r in runs if r["run"] == "individual"}
+    print(f"\nSedov 3D, N = {runs[0]['n_particles']} ({args.n}^3), t = 0.05")
+    print(f"{'run':>10} {'thr':>3} {'steps':>6} {'updates':>11} {'upd/(N st)':>10} "
+          f"{'rebuilds':>8} {'wall s':>7} {'eff':>5} {'L1_rho':>7} {'R_s err':>8} {'peak':>6} "
+          f"{'dE/E':>10}")
+    for r in runs:
+        eff = ""
+        if r["run"] == "individual" and len(one) > 1:
+            t0 = min(one)
+            r["parallel_efficiency"] = one[t0]["wall_s"] * t0 / (r["wall_s"] * r["threads"])
+            eff = f"{r['parallel_efficiency']:.2f}"
+        print(f"{r['run']:>10} {r['threads']:>3} {r['steps']:>6} {r['particle_updates']:>11} "
+              f"{r['updates_fraction_of_N_steps']:>10.3f} {r['tree_rebuilds']:>8} "
+              f"{r['wall_s']:>7.1f} {eff:>5} {r['L1_rho']:>7.3f} {r['shock_radius_error']:>+8.3f} "
+              f"{r['peak_density']:>6.2f} {r['energy_change']:>+10.2e}")
+    glob = [r for r in runs if r["run"] == "global"]
+    if glob:
+        ind = one[glob[0]["threads"]]
+        ratio_updates = glob[0]["particle_updates"] / ind["particle_updates"]
+        ratio_wall = glob[0]["wall_s"] / ind["wall_s"]
+        print(f"global / individual: {ratio_updates:.2f} x the particle updates, "
+              f"{ratio_wall:.2f} x the wall time ({ind['threads']} threads)")
+        for r in runs:
+            r["global_over_individual"] = {"updates": ratio_updates, "wall": ratio_wall}
+    with open(os.path.join(work, "compare_time_steps.json"), "w") as f:
+        json.dump(runs, f, indent=1)
+    plot(runs, os.path.join(work, "sedov_time_steps.png"))
+    print(f"wrote {work}/compare_time_steps.json and sedov_time_steps.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

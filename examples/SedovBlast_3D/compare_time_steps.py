@@ -69,10 +69,12 @@ def run(name, folder, ic, threads, kestrel, overrides):
         for line in f:
             if line.startswith("Run finished"):
                 finished = line.strip()
+    # "1h02m", "4m23s" or "27.8s" (src/app/simulation.cpp format_duration)
     kestrel_wall = wall
-    m = re.search(r"([0-9.]+)s wall time", finished)
-    if m:
-        kestrel_wall = float(m.group(1))
+    m = re.search(r"(?:(\d+)h)?(?:(\d+)m)?(?:([0-9.]+)s)? wall time", finished)
+    if m and any(m.groups()):
+        h, mi, sec = (float(g) if g else 0.0 for g in m.groups())
+        kestrel_wall = 3600 * h + 60 * mi + sec
     m = re.search(r"([0-9]+) tree rebuilds", finished)
     rebuilds = int(m.group(1)) if m else None
     steps = read_columns(os.path.join(folder, "timesteps.txt"))

@@ -256,7 +256,12 @@ class SphSolverImpl final : public HydroSolver {
       if (cells[c].owner_rank != local_rank_ || cell_state_[c].ti_end_min != now_) continue;
       cell_active_[c] = 1;
       active_cells_.push_back(static_cast<std::int32_t>(c));
-      for (std::int32_t l = cells[c].leaf_begin; l < cells[c].leaf_end; ++l) leaf_active_[l] = 1;
+      // The leaves holding active particles: the only ones the limiter's search visits.
+      for (std::int32_t l = cells[c].leaf_begin; l < cells[c].leaf_end; ++l) {
+        const Leaf& leaf = tree_.leaves()[l];
+        for (std::int32_t i = leaf.begin; i < leaf.end && !leaf_active_[l]; ++i)
+          leaf_active_[l] = fields_.ti_end[i] == now_ ? 1 : 0;
+      }
       for (std::int32_t n : tree_.task_cell_neighbours(cells[c])) cell_needed_[n] = 1;
     }
     for (std::size_t c = 0; c < nc; ++c)
@@ -925,8 +930,12 @@ class SphSolverImpl final : public HydroSolver {
       // The smallest new bin among the active leaves this leaf may interact with: most
       // leaves of a cell next to an active one have none, and need no per-particle search.
       int leaf_nearby = max_time_bin + 1;
-      for (const LeafNeighbour& nb : tree_.leaf_neighbours(leaf))
-        if (leaf_active_[nb.leaf]) leaf_nearby = std::min(leaf_nearby, leaf_min_new_bin_[nb.leaf]);
+      for (const LeafNeighbour& nb : tree_.leaf_neighbours(leaf)) {
+        if (!leaf_active_[nb.leaf] || leaf_min_new_bin_[nb.leaf] >= leaf_nearby) continue;
+        const double d = box_distance(leaf_box_[l], leaf_box_[nb.leaf], nb.shift);
+        if (d * d < std::max(leaf_reach_squared_[l], leaf_reach_squared_[nb.leaf]))
+          leaf_nearby = leaf_min_new_bin_[nb.leaf];
+      }
       if (leaf_nearby > max_time_bin) continue;
       for (std::int32_t jj = leaf.begin; jj < leaf.end; ++jj) {
         const auto j = static_cast<std::size_t>(jj);

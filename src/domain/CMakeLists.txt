@@ -3,4 +3,4 @@ add_library(kestrel_domain STATIC
   particles.cpp
   top_level_grid.cpp
   cell_tree.cpp)
-target_link_libraries(kestrel_domain PUBLIC kestrel_core)
+target_link_libraries(kestrel_domain PUBLIC kestrel_core TBB::tbb)

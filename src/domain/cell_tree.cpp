@@ -1,6 +1,8 @@
 // Building the cell hierarchy and the leaves' neighbour lists.
 #include "domain/cell_tree.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -198,11 +200,12 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
   const auto& n = grid_.cells_per_dim();
   const auto& w = grid_.cell_size();
   const int dim = box_.dimension;
-  neighbours_.clear();
-  std::vector<LeafNeighbour> found;
-  std::vector<std::pair<std::int32_t, std::int32_t>> cell_pairs;  // (task cell, one it reads)
-  for (std::size_t l = 0; l < leaves_.size(); ++l) {
-    Leaf& leaf = leaves_[l];
+  // Each leaf's list on its own (in parallel: this is most of a rebuild), then concatenated in
+  // leaf order.
+  std::vector<std::vector<LeafNeighbour>> found_of(leaves_.size());
+  tbb::parallel_for(std::size_t{0}, leaves_.size(), [&](std::size_t l) {
+    const Leaf& leaf = leaves_[l];
+    std::vector<LeafNeighbour>& found = found_of[l];
     const BoundingBox& b = nodes_[leaf.node].box;
     const double reach = std::max(leaf.radius, global_radius) + leaf.drift_allowed + global_drift;
     std::array<int, 3> first{0, 0, 0}, last{0, 0, 0};
@@ -214,7 +217,6 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
         last[d] = std::min(last[d], n[d] - 1);
       }
     }
-    found.clear();
     for (int i = first[0]; i <= last[0]; ++i)
       for (int j = first[1]; j <= last[1]; ++j)
         for (int k = first[2]; k <= last[2]; ++k) {
@@ -234,23 +236,28 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
       if (p.shift != q.shift) return p.shift < q.shift;
       return p.leaf < q.leaf;
     });
+  });
+  neighbours_.clear();
+  for (std::size_t l = 0; l < leaves_.size(); ++l) {
+    Leaf& leaf = leaves_[l];
     leaf.neighbours_begin = static_cast<std::int32_t>(neighbours_.size());
-    for (const LeafNeighbour& nb : found) {
-      neighbours_.push_back(nb);
-      cell_pairs.emplace_back(leaf.task_cell, leaves_[nb.leaf].task_cell);
-    }
+    neighbours_.insert(neighbours_.end(), found_of[l].begin(), found_of[l].end());
     leaf.neighbours_end = static_cast<std::int32_t>(neighbours_.size());
   }
 
-  std::sort(cell_pairs.begin(), cell_pairs.end());
-  cell_pairs.erase(std::unique(cell_pairs.begin(), cell_pairs.end()), cell_pairs.end());
+  // The task cells each task cell reads: those of its leaves' neighbours (a task cell's
+  // leaves are contiguous), sorted and unique.
   task_neighbours_.clear();
-  std::size_t k = 0;
-  for (std::size_t c = 0; c < task_cells_.size(); ++c) {
-    TaskCell& tc = task_cells_[c];
+  std::vector<std::int32_t> cells_read;
+  for (TaskCell& tc : task_cells_) {
+    cells_read.clear();
+    for (std::int32_t l = tc.leaf_begin; l < tc.leaf_end; ++l)
+      for (const LeafNeighbour& nb : leaf_neighbours(leaves_[l]))
+        cells_read.push_back(leaves_[nb.leaf].task_cell);
+    std::sort(cells_read.begin(), cells_read.end());
+    cells_read.erase(std::unique(cells_read.begin(), cells_read.end()), cells_read.end());
     tc.neighbours_begin = static_cast<std::int32_t>(task_neighbours_.size());
-    for (; k < cell_pairs.size() && cell_pairs[k].first == static_cast<std::int32_t>(c); ++k)
-      task_neighbours_.push_back(cell_pairs[k].second);
+    task_neighbours_.insert(task_neighbours_.end(), cells_read.begin(), cells_read.end());
     tc.neighbours_end = static_cast<std::int32_t>(task_neighbours_.size());
   }
 }

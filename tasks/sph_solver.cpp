@@ -10,7 +10,10 @@
 // half kick of the step that ended, a new bin, and the first half kick of the next step.
 // Velocities and energies of every particle are predicted from the kicked values,
 //   v(t) = v_kicked + a (t - t_mid),  t_mid = (t_begin + t_end) / 2,
-// so an inactive neighbour is read at the current time without being touched.
+// so an inactive neighbour is read at the current time without being touched. Its h, density,
+// pressure and force factors stay those of its last density loop, the ones its own du/dt was
+// computed with: the pair terms an active particle gets from it then match what it gave
+// itself, which conserves energy far better than predicting them (docs/physics.md).
 // The time-step limiter (Saitoh & Makino 2009): an active particle's bin is at most 2 above
 // its neighbours' smallest, and a sleeping neighbour whose bin is more than 2 above an active
 // particle's new bin is woken: its step is cut to end at the active particle's next step end,
@@ -202,7 +205,7 @@ class SphSolverImpl final : public HydroSolver {
         gas.vy[i] += since_mid * fields_.ay[i];
         gas.vz[i] += since_mid * fields_.az[i];
         gas.u[i] = predicted_internal_energy(i, t);
-        gas.h[i] *= std::exp(-fields_.div_v[i] * dt / nu);
+        gas.h[i] *= std::exp(-fields_.div_v[i] * (t - begin_time(i)) / nu);
       }
     });
     if (fields) *fields = fields_;
@@ -222,6 +225,7 @@ class SphSolverImpl final : public HydroSolver {
   bool is_active(std::size_t i) const { return fields_.ti_end[i] == now_; }
   // After the time-step task: the particles that were active start a step at now_.
   bool was_active(std::size_t i) const { return fields_.ti_begin[i] == now_; }
+  double begin_time(std::size_t i) const { return timeline_.physical_time(fields_.ti_begin[i]); }
   double mid_time(std::size_t i) const {
     return 0.5 * (timeline_.physical_time(fields_.ti_begin[i]) +
                   timeline_.physical_time(fields_.ti_end[i]));
@@ -589,9 +593,9 @@ class SphSolverImpl final : public HydroSolver {
   }
 
   // Drifts the cell from its drift time to now_: positions with the half-step (XSPH)
-  // velocity, h with the volume; velocities and energies predicted from the kicked values;
-  // for the particles that stay inactive, density and the force loop's factors predicted too
-  // (rho follows d ln rho / dt = -div v), so that active neighbours read them at now_.
+  // velocity; velocities and energies predicted from the kicked values; h of the active
+  // particles predicted from their last density loop (inactive ones keep theirs, see the
+  // file's head); the leaves' boxes and reaches updated.
   void drift(std::size_t c) {
     CellState& state = cell_state_[c];
     if (state.ti_drift == now_) return;
@@ -619,23 +623,14 @@ class SphSolverImpl final : public HydroSolver {
         fields_.vy_pred[i] = gas_.vy[i] + since_mid * fields_.ay[i];
         fields_.vz_pred[i] = gas_.vz[i] + since_mid * fields_.az[i];
         fields_.u_pred[i] = predicted_internal_energy(i, t);
-        // h follows the volume: d ln h / dt = -(div v)/nu; the ghost then converges it.
-        const double h_free = gas_.h[i] * std::exp(-fields_.div_v[i] * dt / nu);
-        const double h = std::min(h_free, cap);
-        gas_.h[i] = h;
-        // Past the leaf's drift allowance, or within 5 % of its planned radius (the ghost may
-        // want more): the tree is due for a rebuild.
-        if (fields_.drift_since_rebuild[i] > leaf.drift_allowed || 1.05 * h_free > cap)
-          report.tree_limited = true;
-        if (!is_active(i)) {
-          const double rho = fields_.rho[i] * std::exp(-fields_.div_v[i] * dt);
-          fields_.rho[i] = rho;
-          fields_.P[i] = settings_.eos.pressure(rho, fields_.u_pred[i]);
-          fields_.c[i] = settings_.eos.sound_speed(fields_.u_pred[i]);
-          fields_.pressure_term[i] = fields_.P[i] / (fields_.omega[i] * rho * rho);
-          fields_.support_squared[i] = K::gamma * K::gamma * h * h;
-          fields_.h_inv[i] = 1.0 / h;
-        }
+        if (fields_.drift_since_rebuild[i] > leaf.drift_allowed) report.tree_limited = true;
+        if (!is_active(i)) continue;
+        // h of a particle starting its density loop follows the volume since its last one,
+        // d ln h / dt = -(div v)/nu, as the start of the ghost's iteration. Within 5 % of the
+        // leaf's planned radius (the ghost may want more) the tree is due for a rebuild.
+        const double h_free = gas_.h[i] * std::exp(-fields_.div_v[i] * (t - begin_time(i)) / nu);
+        gas_.h[i] = std::min(h_free, cap);
+        if (1.05 * h_free > cap) report.tree_limited = true;
       }
       update_leaf_box(static_cast<std::size_t>(l));
       update_leaf_reach(static_cast<std::size_t>(l));

@@ -45,7 +45,7 @@ kestrel_scene_test(sod_3d_perturbed SodShock_3D "--ic=--nx 24 --lattice perturbe
 # Individual time steps with the limiter (the default).
 kestrel_scene_test(sedov_3d SedovBlast_3D "--ic=--n 24" --threads 1
   --max L1_rho=0.39 --max L1_v=0.46 --max L1_P=1.0 --min peak_density=1.7
-  --abs-max shock_radius_error=0.11 --abs-max energy_change=1.0e-3)
+  --abs-max shock_radius_error=0.11 --abs-max energy_change=8.9e-4)
 # The same with one global step: the same accuracy, for 5.3 times the particle updates.
 kestrel_scene_test(sedov_3d_global_step SedovBlast_3D "--ic=--n 24" --threads 1
   -P TimeIntegration:global_time_step:1

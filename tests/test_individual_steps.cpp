@@ -70,14 +70,15 @@ double now_of(const HydroSolver& solver, const SphSolverSettings& s) {
 
 // Density and force of the particles marked `active`, summed over every particle and periodic
 // image at the positions and velocities of `g` (the state predicted to now), with the
-// solver's own density-loop results for the partners (for inactive ones: as predicted to now
-// by the drift).
+// solver's own smoothing lengths `h` and density-loop results (for inactive partners: those of
+// their last density loop, which the solver uses by design).
 struct Reference {
   std::vector<double> rho, ax, ay, az, du_dt;
 };
 
-Reference brute_force_active(const GasParticles& g, const SphFields& f,
-                             const std::vector<char>& active, const SphSolverSettings& s) {
+Reference brute_force_active(const GasParticles& g, const std::vector<double>& h,
+                             const SphFields& f, const std::vector<char>& active,
+                             const SphSolverSettings& s) {
   const std::size_t n = g.size();
   Reference r;
   r.rho.assign(n, 0.0);
@@ -87,7 +88,7 @@ Reference brute_force_active(const GasParticles& g, const SphFields& f,
   r.du_dt.assign(n, 0.0);
   const ViscosityParameters visc{s.sph.viscosity_alpha, s.sph.viscosity_beta};
   auto fp = [&](std::size_t i) {
-    return force_particle<Kernel>(g.h[i], f.rho[i], f.P[i], f.omega[i], f.c[i], f.balsara[i]);
+    return force_particle<Kernel>(h[i], f.rho[i], f.P[i], f.omega[i], f.c[i], f.balsara[i]);
   };
   // The velocities at now: for active particles as the drift predicted them (they have been
   // kicked since), for the others from their kicked velocities.
@@ -96,7 +97,7 @@ Reference brute_force_active(const GasParticles& g, const SphFields& f,
   auto vz = [&](std::size_t j) { return active[j] ? f.vz_pred[j] : g.vz[j]; };
   for (std::size_t i = 0; i < n; ++i) {
     if (!active[i]) continue;
-    const double H = Kernel::gamma * g.h[i];
+    const double H = Kernel::gamma * h[i];
     DensityIncrement d{};
     ForceIncrement a{};
     const auto pi = fp(i);
@@ -108,7 +109,7 @@ Reference brute_force_active(const GasParticles& g, const SphFields& f,
                          dz = g.z[i] - (g.z[j] + sz);
             const PairSeparation sep{dx, dy, dz, dx * dx + dy * dy + dz * dz};
             const RelativeVelocity v{vx(i) - vx(j), vy(i) - vy(j), vz(i) - vz(j)};
-            accumulate(d, density_pair<Kernel>(sep, KernelScale<Kernel>::from_h(g.h[i]), H * H,
+            accumulate(d, density_pair<Kernel>(sep, KernelScale<Kernel>::from_h(h[i]), H * H,
                                                g.mass[j], v));
             accumulate(a, force_pair<Kernel>(sep, pi, fp(j), g.mass[j], v, visc));
           }
@@ -187,7 +188,7 @@ TEST(IndividualSteps, PopulationsStepInTheirOwnBinsAndActiveStepsMatchBruteForce
     if (steps == 1 || cold_active) {
       GasParticles now;
       solver->predict(now_of(*solver, s), now, nullptr);
-      const Reference r = brute_force_active(now, f, active, s);
+      const Reference r = brute_force_active(now, gas.h, f, active, s);
       double a_scale = 0, du_scale = 0;
       for (std::size_t i = 0; i < gas.size(); ++i) {
         a_scale = std::max({a_scale, std::abs(r.ax[i]), std::abs(r.ay[i]), std::abs(r.az[i])});

@@ -99,6 +99,13 @@ kestrel_cli_test(run_sph --copy ${kestrel_cli_params}/good_sph.yml
   -- ${kestrel_cli_exe} --threads 2 -P SPH:resolution_eta:1.3 -P SPH:viscosity_alpha:0.8
      good_sph.yml)
 
+# A particle's time step below TimeIntegration:dt_min stops the run (exit 2), naming it.
+kestrel_cli_test(run_sph_dt_min --copy ${kestrel_cli_params}/good_sph.yml
+  --copy ${kestrel_cli_fixtures}/good_sph.hdf5 --exit 2
+  --stderr [=[^kestrel: physics error: step \d+: particle ID \d+ \(index \d+\) at \(.*\): its time step .* is below TimeIntegration:dt_min = 5]=]
+  -- ${kestrel_cli_exe} --threads 2 -P TimeIntegration:dt_min:5 -P TimeIntegration:dt_max:10
+     good_sph.yml)
+
 # Positions outside a periodic box are wrapped into it (and rejected in an open box, below).
 kestrel_cli_test(ic_outside_periodic_box_wrapped --copy ${kestrel_cli_params}/good.yml
   --copy ${kestrel_cli_fixtures}/wrapped.hdf5

@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -293,8 +294,6 @@ class SphSolverImpl final : public HydroSolver {
     next_end_ = max_integer_time + 1;
     for (std::size_t c = 0; c < cells.size(); ++c)
       next_end_ = std::min(next_end_, cell_state_[c].ti_end_min);
-    stats_.active_cells = active_cells_.size();
-    stats_.drifted_cells = needed_cells_.size();
   }
 
   // --- Rebuild ------------------------------------------------------------------------------
@@ -569,8 +568,12 @@ class SphSolverImpl final : public HydroSolver {
       gas_.vz[i] += half * fields_.az[i];
       if (!iso) gas_.u[i] = std::max(gas_.u[i] + half * fields_.du_dt[i], settings_.u_min);
       ++report.active;
-      report.min_bin = std::min(report.min_bin, int{fields_.time_bin[i]});
-      report.max_bin = std::max(report.max_bin, int{fields_.time_bin[i]});
+      // The bin of the step that ended, from its length (a woken step is shorter than 2^bin;
+      // the step of length zero at the start counts as bin 0).
+      const auto ticks = static_cast<std::uint64_t>(fields_.ti_end[i] - fields_.ti_begin[i]);
+      const int ended_bin = ticks ? static_cast<int>(std::bit_width(ticks)) - 1 : 0;
+      report.min_bin = std::min(report.min_bin, ended_bin);
+      report.max_bin = std::max(report.max_bin, ended_bin);
     }
     check_cell(c);
   }
@@ -882,11 +885,14 @@ class SphSolverImpl final : public HydroSolver {
       if (!is_active(i)) continue;
       const double dt =
           sph_time_step(K::gamma * gas_.h[i], fields_.v_sig[i], fields_.div_v[i], limits_);
-      if (dt < ts.dt_min && report.error.empty())
-        report.error = describe(i, c) + ": its time step " + std::to_string(dt) +
-                       " is below TimeIntegration:dt_min = " + std::to_string(ts.dt_min) +
-                       " (v_sig = " + std::to_string(fields_.v_sig[i]) +
-                       ", div v = " + std::to_string(fields_.div_v[i]) + ")";
+      if (dt < ts.dt_min && report.error.empty()) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      ": its time step %.6g is below TimeIntegration:dt_min = %.6g (v_sig = "
+                      "%.6g, div v = %.6g, h = %.6g)",
+                      dt, ts.dt_min, fields_.v_sig[i], fields_.div_v[i], gas_.h[i]);
+        report.error = describe(i, c) + buf;
+      }
       int bin = std::min(timeline_.bin_for_time_step(std::min(dt, ts.dt_max)), allowed);
       if (limiter_) bin = std::min(bin, fields_.min_neighbour_bin[i] + 2);
       bin = std::max(bin, 0);
@@ -946,7 +952,7 @@ class SphSolverImpl final : public HydroSolver {
         if (bin[j] <= b + 2) continue;
         const IntegerTime wake_at = now + ticks_of_bin(b);
         if (wake_at >= fields_.ti_end[j]) continue;
-        wake(j, wake_at, b + 2);
+        wake(j, wake_at);
         ++report.woken;
         woke = true;
       }
@@ -964,7 +970,9 @@ class SphSolverImpl final : public HydroSolver {
     }
   }
 
-  void wake(std::size_t j, IntegerTime wake_at, int bin) {
+  // (The bin itself is left alone: active neighbours' searches may be reading it. The
+  // particle's next bin is chosen when it is active, limited by its neighbours' bins.)
+  void wake(std::size_t j, IntegerTime wake_at) {
     const double t_begin = timeline_.physical_time(fields_.ti_begin[j]);
     const double delta = 0.5 * (timeline_.physical_time(wake_at) -
                                 timeline_.physical_time(fields_.ti_end[j]));
@@ -980,7 +988,6 @@ class SphSolverImpl final : public HydroSolver {
     fields_.pending_dy[j] += dvy * drifted;
     fields_.pending_dz[j] += dvz * drifted;
     fields_.ti_end[j] = wake_at;
-    fields_.time_bin[j] = static_cast<TimeBin>(bin);
   }
 
   GasParticles& gas_;

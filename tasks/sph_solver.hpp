@@ -49,7 +49,6 @@ struct StepStatistics {
   std::uint64_t interactions = 0;  // pairs inside the kernel support (density incl. the
                                    // ghost's iterations, and force)
   std::uint64_t woken = 0;   // particles whose step the limiter cut short
-  std::size_t active_cells = 0, drifted_cells = 0;
   bool rebuilt = false;
 };
 

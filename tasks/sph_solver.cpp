@@ -554,19 +554,23 @@ class SphSolverImpl final : public HydroSolver {
     return buf;
   }
 
+  // v <- v + a dt and u <- u + du/dt dt (above the floor) for one particle.
+  void kick_particle(std::size_t i, double dt) {
+    gas_.vx[i] += dt * fields_.ax[i];
+    gas_.vy[i] += dt * fields_.ay[i];
+    gas_.vz[i] += dt * fields_.az[i];
+    if (!settings_.eos.isothermal())
+      gas_.u[i] = std::max(gas_.u[i] + dt * fields_.du_dt[i], settings_.u_min);
+  }
+
   // The second half kick of the step that ends now, with the accelerations just computed.
   void kick_second_half(std::size_t c) {
     const TaskCell& cell = tree_.task_cells()[c];
     CellReport& report = reports_[c];
-    const bool iso = settings_.eos.isothermal();
     for (std::int32_t ii = cell.begin; ii < cell.end; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       if (!is_active(i)) continue;
-      const double half = half_step(i);
-      gas_.vx[i] += half * fields_.ax[i];
-      gas_.vy[i] += half * fields_.ay[i];
-      gas_.vz[i] += half * fields_.az[i];
-      if (!iso) gas_.u[i] = std::max(gas_.u[i] + half * fields_.du_dt[i], settings_.u_min);
+      kick_particle(i, half_step(i));
       ++report.active;
       // The bin of the step that ended, from its length (a woken step is shorter than 2^bin;
       // the step of length zero at the start counts as bin 0).
@@ -581,15 +585,9 @@ class SphSolverImpl final : public HydroSolver {
   // The first half kick of the step that starts now (after the time-step task).
   void kick_first_half(std::size_t c) {
     const TaskCell& cell = tree_.task_cells()[c];
-    const bool iso = settings_.eos.isothermal();
     for (std::int32_t ii = cell.begin; ii < cell.end; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
-      if (!was_active(i)) continue;
-      const double half = half_step(i);
-      gas_.vx[i] += half * fields_.ax[i];
-      gas_.vy[i] += half * fields_.ay[i];
-      gas_.vz[i] += half * fields_.az[i];
-      if (!iso) gas_.u[i] = std::max(gas_.u[i] + half * fields_.du_dt[i], settings_.u_min);
+      if (was_active(i)) kick_particle(i, half_step(i));
     }
     cell_state_[c].ti_end_min = earliest_end(c);
     cell_state_[c].max_speed = max_drift_speed(c);
@@ -976,17 +974,12 @@ class SphSolverImpl final : public HydroSolver {
     const double t_begin = timeline_.physical_time(fields_.ti_begin[j]);
     const double delta = 0.5 * (timeline_.physical_time(wake_at) -
                                 timeline_.physical_time(fields_.ti_end[j]));
-    const double dvx = delta * fields_.ax[j], dvy = delta * fields_.ay[j],
-                 dvz = delta * fields_.az[j];
-    gas_.vx[j] += dvx;
-    gas_.vy[j] += dvy;
-    gas_.vz[j] += dvz;
-    if (!settings_.eos.isothermal())
-      gas_.u[j] = std::max(gas_.u[j] + delta * fields_.du_dt[j], settings_.u_min);
+    kick_particle(j, delta);
+    // The part of the step already drifted owes the velocity change a delta times its length.
     const double drifted = timeline_.physical_time(now_) - t_begin;
-    fields_.pending_dx[j] += dvx * drifted;
-    fields_.pending_dy[j] += dvy * drifted;
-    fields_.pending_dz[j] += dvz * drifted;
+    fields_.pending_dx[j] += delta * fields_.ax[j] * drifted;
+    fields_.pending_dy[j] += delta * fields_.ay[j] * drifted;
+    fields_.pending_dz[j] += delta * fields_.az[j] * drifted;
     fields_.ti_end[j] = wake_at;
   }
 

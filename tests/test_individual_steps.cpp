@@ -8,6 +8,7 @@
 #include <map>
 #include <random>
 
+#include "gas_comparison.hpp"
 #include "physics/hydro/sph_equations.hpp"
 #include "tasks/sph_solver.hpp"
 #include "traversal/neighbour_loops.hpp"
@@ -266,18 +267,7 @@ GasParticles run_hot_sphere(int threads, int steps) {
 TEST(IndividualSteps, BitwiseIdenticalForOneAndTwoThreads) {
   const GasParticles one = run_hot_sphere(1, 30);
   const GasParticles two = run_hot_sphere(2, 30);
-  ASSERT_EQ(one.size(), two.size());
-  for (std::size_t i = 0; i < one.size(); ++i) {
-    ASSERT_EQ(one.id[i], two.id[i]);
-    ASSERT_EQ(one.x[i], two.x[i]) << i;
-    ASSERT_EQ(one.y[i], two.y[i]) << i;
-    ASSERT_EQ(one.z[i], two.z[i]) << i;
-    ASSERT_EQ(one.vx[i], two.vx[i]) << i;
-    ASSERT_EQ(one.vy[i], two.vy[i]) << i;
-    ASSERT_EQ(one.vz[i], two.vz[i]) << i;
-    ASSERT_EQ(one.u[i], two.u[i]) << i;
-    ASSERT_EQ(one.h[i], two.h[i]) << i;
-  }
+  test_support::expect_same_gas(one, two);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "gas_comparison.hpp"
 #include "physics/hydro/sph_equations.hpp"
 #include "tasks/sph_solver.hpp"
 #include "traversal/neighbour_loops.hpp"
@@ -261,18 +262,7 @@ GasParticles run_sod(int threads, int steps, bool global, double* energy_change 
 TEST(SphRun, BitwiseIdenticalForOneAndTwoThreads) {
   const GasParticles one = run_sod(1, 15, false);
   const GasParticles two = run_sod(2, 15, false);
-  ASSERT_EQ(one.size(), two.size());
-  for (std::size_t i = 0; i < one.size(); ++i) {
-    ASSERT_EQ(one.id[i], two.id[i]);
-    ASSERT_EQ(one.x[i], two.x[i]) << i;
-    ASSERT_EQ(one.y[i], two.y[i]) << i;
-    ASSERT_EQ(one.z[i], two.z[i]) << i;
-    ASSERT_EQ(one.vx[i], two.vx[i]) << i;
-    ASSERT_EQ(one.vy[i], two.vy[i]) << i;
-    ASSERT_EQ(one.vz[i], two.vz[i]) << i;
-    ASSERT_EQ(one.u[i], two.u[i]) << i;
-    ASSERT_EQ(one.h[i], two.h[i]) << i;
-  }
+  test_support::expect_same_gas(one, two);
 }
 
 // Sod: linear momentum stays zero to round-off (measured |p_x| / sum m|v| = 8.7e-16); total

@@ -31,24 +31,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(ROOT, "tools"))
 
+from kestrel_py import snapshot as snap  # noqa: E402
+
 PYTHON = "/usr/bin/python3"
-
-
-def read_columns(path):
-    """timesteps.txt (a '#' header line naming its columns) as a dict of arrays."""
-    header, rows = None, []
-    with open(path) as f:
-        for line in f:
-            if line.startswith("#"):
-                names = line[1:].split()
-                if names and header is None:
-                    header = names
-                continue
-            values = line.split()
-            if header and len(values) == len(header):
-                rows.append([float(v) for v in values])
-    data = np.array(rows) if rows else np.zeros((0, len(header or [])))
-    return {name: data[:, k] for k, name in enumerate(header or [])}
 
 
 def run(name, folder, ic, threads, kestrel, overrides):
@@ -77,7 +62,7 @@ def run(name, folder, ic, threads, kestrel, overrides):
         kestrel_wall = 3600 * h + 60 * mi + sec
     m = re.search(r"([0-9]+) tree rebuilds", finished)
     rebuilds = int(m.group(1)) if m else None
-    steps = read_columns(os.path.join(folder, "timesteps.txt"))
+    steps = snap.read_timesteps(os.path.join(folder, "timesteps.txt"))
     analysis = subprocess.run([PYTHON, os.path.join(HERE, "analyse.py"),
                                os.path.join(folder, "sedov_0001.hdf5"), "--no-plot",
                                "--output-dir", folder], check=True, capture_output=True, text=True)
@@ -92,7 +77,7 @@ def run(name, folder, ic, threads, kestrel, overrides):
 
 def plot(runs, png):
     from kestrel_py import plotting, sedov
-    from kestrel_py import snapshot as snap
+    from kestrel_py.plotting import binned_mean
     fig, axes = plotting.figure(1, 2, 12, 4.5)
     ax_rho, ax_e = axes[0, 0], axes[0, 1]
     re_ = np.linspace(0.0, 0.5, 2001)
@@ -102,7 +87,6 @@ def plot(runs, png):
         d = snap.radial_offsets(s.coordinates, (0.5, 0.5, 0.5), s.box_size, 3, periodic=True)
         rad = np.sqrt(np.sum(d * d, axis=1))
         label = f"{r['run']} ({r['threads']} thr): L1 {r['L1_rho']:.3f}, {r['wall_s']:.1f} s"
-        from kestrel_py.plotting import binned_mean
         centres, mean, _, _, _ = binned_mean(rad, s.densities, 100, (0.0, 0.5))
         ax_rho.plot(centres, mean, "-", lw=1.2, label=label)
         if not drawn_exact:

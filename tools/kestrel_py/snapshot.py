@@ -148,6 +148,25 @@ def read_statistics(filename):
     return {n: data[:, i] for i, n in enumerate(names)}
 
 
+def read_timesteps(filename):
+    """timesteps.txt as a dict column name -> array (the '#' header line names the columns:
+    step time dt min_bin max_bin updates wall_ms rebuild interactions)."""
+    names, rows = None, []
+    with open(filename) as f:
+        for line in f:
+            if line.startswith("#"):
+                if names is None and line[1:].split():
+                    names = line[1:].split()
+                continue
+            values = line.split()
+            if names and len(values) == len(names):
+                rows.append([float(v) for v in values])
+    if names is None:
+        raise ValueError(f"{filename}: no column header line (# step time dt ...)")
+    data = np.array(rows, dtype=np.float64).reshape(-1, len(names))
+    return {n: data[:, i] for i, n in enumerate(names)}
+
+
 def radial_offsets(coordinates, centre, box_size=None, dimension=3, periodic=True):
     """Offsets of particles from a centre (nearest periodic image when periodic), (N, dimension)."""
     d = np.asarray(coordinates, dtype=np.float64)[:, :dimension] - np.asarray(centre)[:dimension]

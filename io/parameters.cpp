@@ -256,6 +256,70 @@ const SectionEntry section_entries[] = {
              "use_fast_mesh_assignment"})
          s.accepted_without_effect(k);
      }},
+    {"PointMassPotential",
+     [](ParameterReader& r, RunParameters& p) {
+       const bool on = p.physics.external_potential == ExternalPotentialChoice::point_mass;
+       auto s = r.section("PointMassPotential");
+       // A section present for another potential is checked but does not set the chosen one.
+       ExternalPotentialParameters unused;
+       auto& e = on ? p.external_potential : unused;
+       if (!on && !s.present() && !r.discovering()) return;
+       s.required_if(on, "position", e.position);
+       s.optional("useabspos", e.useabspos);
+       s.required_if(on, "mass", e.mass, Range::positive());
+       s.optional("timestep_mult", e.timestep_mult, Range::positive());
+     }},
+    {"IsothermalPotential",
+     [](ParameterReader& r, RunParameters& p) {
+       const bool on = p.physics.external_potential == ExternalPotentialChoice::isothermal_sphere;
+       auto s = r.section("IsothermalPotential");
+       // A section present for another potential is checked but does not set the chosen one.
+       ExternalPotentialParameters unused;
+       auto& e = on ? p.external_potential : unused;
+       if (!on && !s.present() && !r.discovering()) return;
+       s.required_if(on, "position", e.position);
+       s.optional("useabspos", e.useabspos);
+       s.required_if(on, "vrot", e.vrot, Range::positive());
+       s.optional("timestep_mult", e.timestep_mult, Range::positive());
+       s.optional("epsilon", e.epsilon, Range::non_negative());
+     }},
+    {"HernquistPotential",
+     [](ParameterReader& r, RunParameters& p) {
+       const bool on = p.physics.external_potential == ExternalPotentialChoice::hernquist;
+       auto s = r.section("HernquistPotential");
+       // A section present for another potential is checked but does not set the chosen one.
+       ExternalPotentialParameters unused;
+       auto& e = on ? p.external_potential : unused;
+       if (!on && !s.present() && !r.discovering()) return;
+       s.required_if(on, "position", e.position);
+       s.optional("useabspos", e.useabspos);
+       s.required_if(on, "mass", e.mass, Range::positive());
+       s.required_if(on, "scalelength", e.scalelength, Range::positive());
+       s.optional("timestep_mult", e.timestep_mult, Range::positive());
+       s.optional("epsilon", e.epsilon, Range::non_negative());
+       bool idealized_disk = false;
+       s.optional("idealizeddisk", idealized_disk);
+       if (idealized_disk)
+         throw InputError(r.file().string() +
+                          ": HernquistPotential:idealizeddisk: the M200/concentration form is "
+                          "not available in Kestrel; give mass and scalelength");
+     }},
+    {"NFWPotential",
+     [](ParameterReader& r, RunParameters& p) {
+       const bool on = p.physics.external_potential == ExternalPotentialChoice::nfw;
+       auto s = r.section("NFWPotential");
+       // A section present for another potential is checked but does not set the chosen one.
+       ExternalPotentialParameters unused;
+       auto& e = on ? p.external_potential : unused;
+       if (!on && !s.present() && !r.discovering()) return;
+       s.required_if(on, "position", e.position);
+       s.optional("useabspos", e.useabspos);
+       s.required_if(on, "M_200", e.M_200, Range::positive());
+       s.required_if(on, "concentration", e.concentration, Range::positive());
+       s.required_if(on, "critical_density", e.critical_density, Range::positive());
+       s.optional("timestep_mult", e.timestep_mult, Range::positive());
+       s.optional("epsilon", e.epsilon, Range::non_negative());
+     }},
     {"Cosmology",
      [](ParameterReader& r, RunParameters& p) {
        const bool cosmo = p.physics.cosmology;
@@ -300,6 +364,7 @@ const SectionEntry section_entries[] = {
        s.optional("cell_split_size", sc.cell_split_size, Range::at_least(1));
        s.optional("max_top_level_cells", sc.max_top_level_cells, Range::between(1, 1024));
        s.optional("leaf_size", sc.leaf_size, Range::between(1, 4096));
+       s.optional("gravity_leaf_size", sc.gravity_leaf_size, Range::between(1, 4096));
        // SWIFT's scheduler tuning knobs; Kestrel sizes its task graph itself.
        for (const char* k : {"tasks_per_cell",
                              "links_per_tasks",

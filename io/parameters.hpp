@@ -61,6 +61,7 @@ struct SchedulerParameters {
   int cell_split_size = 400;     // particles per task cell (the unit of scheduling)
   int max_top_level_cells = 12;  // per axis
   int leaf_size = 48;            // particles per leaf of the neighbour loops (Kestrel's own key)
+  int gravity_leaf_size = 32;    // particles per leaf of the gravity octree (Kestrel's own key)
 };
 
 struct RestartParameters {
@@ -93,6 +94,7 @@ struct RunParameters {
   SphParameters sph;
   EquationOfStateParameters eos;
   GravityParameters gravity;
+  ExternalPotentialParameters external_potential;
   CosmologyParameters cosmology;
   InitialConditionsParameters initial_conditions;
   SchedulerParameters scheduler;

@@ -1,6 +1,8 @@
 # Layer 5: task kinds, graph building, activation and execution on oneTBB.
 add_library(kestrel_tasks STATIC
   task_graph.cpp
+  gravity_forces.cpp
+  gravity_solver.cpp
   sph_solver.cpp
   sph_solver_1d.cpp
   sph_solver_2d.cpp

@@ -14,21 +14,13 @@
 #include "domain/box.hpp"
 #include "domain/cell_tree.hpp"
 #include "domain/particles.hpp"
+#include "tasks/time_stepping.hpp"
 #include "physics/hydro/equation_of_state.hpp"
 #include "physics/hydro/sph_equations.hpp"
 #include "physics/hydro/sph_fields.hpp"
 #include "physics/hydro/sph_parameters.hpp"
 
 namespace kestrel {
-
-// How particles are stepped on the integer timeline.
-struct TimeSteppingSettings {
-  Timeline timeline{0.0, 1.0};
-  double dt_min = 0.0;       // a particle needing a smaller step is a fatal error
-  double dt_max = INFINITY;  // the largest step
-  bool global_time_step = false;  // every particle in the smallest bin
-  bool limiter = true;  // neighbours' bins differ by at most 2; sleeping ones are woken
-};
 
 struct SphSolverSettings {
   SphParameters sph;
@@ -40,16 +32,6 @@ struct SphSolverSettings {
   int min_neighbours = -1;   // warn below this many neighbours; -1: a quarter of the target
                              // (a particle with none but itself is an error unless 0)
   bool iterate_h = true;     // false keeps the given h (brute-force comparisons)
-};
-
-// What the last step did.
-struct StepStatistics {
-  std::uint64_t active = 0;  // gas particles whose step ended (and that were updated)
-  int min_bin = 0, max_bin = 0;  // smallest and largest bin of the steps that ended
-  std::uint64_t interactions = 0;  // pairs inside the kernel support (density incl. the
-                                   // ghost's iterations, and force)
-  std::uint64_t woken = 0;   // particles whose step the limiter cut short
-  bool rebuilt = false;
 };
 
 // Each gas particle steps in its own power-of-two bin (or all in one with

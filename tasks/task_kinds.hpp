@@ -52,6 +52,33 @@ struct LimitTimeStep {  // the wake-up of Saitoh & Makino (2009)
   static constexpr std::string_view writes = "step ends, velocities of its woken particles";
 };
 
+// Self-gravity (tasks/gravity_forces_impl.hpp).
+struct ComputeMultipoles {
+  static constexpr std::string_view name = "compute_multipoles";
+  static constexpr std::string_view reads = "positions, masses, softenings of its task node";
+  static constexpr std::string_view writes = "centres of mass, sizes, multipoles (P2M, M2M) of its nodes";
+};
+struct CombineTopMultipoles {
+  static constexpr std::string_view name = "combine_top_multipoles";
+  static constexpr std::string_view reads = "multipoles of the task nodes";
+  static constexpr std::string_view writes = "multipoles of the nodes above them (M2M)";
+};
+struct GravityInteractions {
+  static constexpr std::string_view name = "gravity_interactions";
+  static constexpr std::string_view reads = "multipoles and particles of the whole tree";
+  static constexpr std::string_view writes = "local expansions (M2L) and P2P sums of its task node";
+};
+struct GravityDownwardPass {
+  static constexpr std::string_view name = "gravity_downward_pass";
+  static constexpr std::string_view reads = "local expansions of its task node";
+  static constexpr std::string_view writes = "accelerations, potentials of its active particles (L2L, L2P)";
+};
+struct KickGravity {
+  static constexpr std::string_view name = "kick_gravity";
+  static constexpr std::string_view reads = "accelerations of its task node";
+  static constexpr std::string_view writes = "velocities, time bins of its active particles";
+};
+
 template <class... Kinds>
 struct KindList {
   static constexpr std::size_t size = sizeof...(Kinds);
@@ -70,7 +97,8 @@ struct KindList {
 
 // All task kinds, in the order of a step.
 using All = KindList<DriftParticles, ComputeDensity, FinishDensity, ComputeForce, KickSecondHalf,
-                     ComputeTimeStep, KickFirstHalf, LimitTimeStep>;
+                     ComputeTimeStep, KickFirstHalf, LimitTimeStep, ComputeMultipoles,
+                     CombineTopMultipoles, GravityInteractions, GravityDownwardPass, KickGravity>;
 
 template <class K>
 inline constexpr int index = All::index_of<K>();

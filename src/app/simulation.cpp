@@ -46,6 +46,23 @@ std::string percent(double part, double whole) {
   return buf;
 }
 
+// Snapshot fields of gravity (SWIFT's names): the specific potential (self-gravity and external)
+// and the acceleration, at the output time.
+std::vector<OutputField> gravity_output_fields(const GravityFieldsOfType& g) {
+  std::vector<OutputField> f;
+  f.push_back({.name = "Potentials",
+               .description = "Gravitational potentials (specific, self-gravity plus external "
+                              "potential) of the particles",
+               .dimensions = dimension::energy_per_mass,
+               .real_components = {g.potential}});
+  f.push_back({.name = "Accelerations",
+               .description = "Gravitational accelerations (self-gravity plus external "
+                              "potential) of the particles",
+               .dimensions = dimension::acceleration,
+               .real_components = {g.ax, g.ay, g.az}});
+  return f;
+}
+
 InitialConditionsContext ic_context(const RunParameters& p) {
   InitialConditionsContext c;
   c.internal_units = p.internal_units;
@@ -70,6 +87,9 @@ Simulation::Simulation(RunParameters params, int threads)
   time_ = params_.time_integration.time_begin;
   grid_ = TopLevelGrid::make(state_.box, 0.0, params_.scheduler.max_top_level_cells);
   if (params_.physics.hydro == HydroChoice::sph) prepare_gas();
+  if (params_.physics.self_gravity ||
+      params_.physics.external_potential != ExternalPotentialChoice::none)
+    prepare_gravity();
 }
 
 Simulation::~Simulation() = default;
@@ -118,6 +138,77 @@ void Simulation::prepare_gas() {
   hydro_ = make_sph_solver(state_.particles.gas, s);
 }
 
+void Simulation::prepare_gravity() {
+  const auto& g = params_.gravity;
+  const auto& ph = params_.physics;
+  const auto& ic = params_.initial_conditions;
+  if (state_.box.periodic)
+    throw InputError(params_.file.string() +
+                     ": gravity needs an open box (InitialConditions:periodic: 0); periodic "
+                     "gravity comes with the particle-mesh force of the cosmology issue");
+  if (state_.box.dimension != 3)
+    throw InputError(ic.file_name.string() + ": gravity needs a 3D box (Header:Dimension is " +
+                     std::to_string(state_.box.dimension) + ")");
+  const auto& p = state_.particles;
+  if (p.total_count() == 0)
+    throw InputError(ic.file_name.string() + ": the file holds no particles");
+  if (ph.self_gravity) {
+    if ((p.dark_matter.size() || p.stars.size()) && !(g.max_physical_DM_softening > 0.0))
+      throw InputError(params_.file.string() +
+                       ": Gravity:max_physical_DM_softening must be > 0 for dark matter and "
+                       "stars (the time-step criterion dt = sqrt(2 eta eps / |a|) needs it)");
+    if (p.gas.size() && !(g.max_physical_baryon_softening > 0.0))
+      throw InputError(params_.file.string() +
+                       ": Gravity:max_physical_baryon_softening must be > 0 for gas (the "
+                       "time-step criterion dt = sqrt(2 eta eps / |a|) needs it)");
+  }
+  const auto constants = PhysicalConstants::in_units(params_.internal_units, params_.G_override);
+  GravitySolverSettings s;
+  s.self_gravity = ph.self_gravity;
+  s.forces.G = constants.newton_G;
+  s.forces.direct = g.direct;
+  s.forces.mac = g.MAC;
+  s.forces.theta_cr = g.theta_cr;
+  s.forces.epsilon_fmm = g.epsilon_fmm;
+  s.forces.order = g.multipole_order;
+  s.eta = g.eta;
+  s.softening_dark_matter = g.max_physical_DM_softening;
+  s.softening_baryons = g.max_physical_baryon_softening;
+  s.rebuild_frequency = g.rebuild_frequency;
+  s.tree.leaf_size = params_.scheduler.gravity_leaf_size;
+  s.tree.task_size = params_.scheduler.cell_split_size;
+  const auto& ti = params_.time_integration;
+  s.time.timeline = Timeline(ti.time_begin, ti.time_end);
+  s.time.dt_min = ti.dt_min;
+  s.time.dt_max = ti.dt_max;
+  s.time.global_time_step = ti.global_time_step;
+  s.time.limiter = false;
+  const auto& e = params_.external_potential;
+  namespace gr = gravity;
+  const double G = constants.newton_G;
+  switch (ph.external_potential) {
+    case ExternalPotentialChoice::none: break;
+    case ExternalPotentialChoice::point_mass:
+      s.external.model = gr::PointMassPotential{G * e.mass};
+      break;
+    case ExternalPotentialChoice::isothermal_sphere:
+      s.external.model = gr::IsothermalPotential{e.vrot * e.vrot, e.epsilon * e.epsilon};
+      break;
+    case ExternalPotentialChoice::hernquist:
+      s.external.model = gr::HernquistPotential{G * e.mass, e.scalelength, e.epsilon * e.epsilon};
+      break;
+    case ExternalPotentialChoice::nfw:
+      s.external.model = gr::NFWPotential::from(G, e.M_200, e.concentration,
+                                                e.critical_density, e.epsilon);
+      break;
+  }
+  s.external.centre = e.position;
+  if (!e.useabspos)
+    for (int d = 0; d < 3; ++d) s.external.centre[d] += 0.5 * state_.box.size[d];
+  s.external.timestep_mult = e.timestep_mult;
+  gravity_ = make_gravity_solver(state_.particles, s);
+}
+
 void Simulation::check_enabled_physics() const {
   const auto& ph = params_.physics;
   auto unavailable = [&](const char* key, const char* issue) {
@@ -125,9 +216,12 @@ void Simulation::check_enabled_physics() const {
                      ": this module is not available in Kestrel yet (" + issue +
                      "); disable it for this scene");
   };
-  if (ph.self_gravity) unavailable("self_gravity", "issue 5");
-  if (ph.external_potential != ExternalPotentialChoice::none)
-    unavailable("external_potential", "issue 5");
+  const bool gravity = ph.self_gravity || ph.external_potential != ExternalPotentialChoice::none;
+  if (gravity && ph.hydro == HydroChoice::sph)
+    throw InputError(params_.file.string() +
+                     ": Physics:self_gravity and Physics:external_potential work only with "
+                     "Physics:hydro: none in this version (gas with gravity is issue 5's next "
+                     "step); gas particles without hydro move under gravity alone");
   if (ph.cosmology) unavailable("cosmology", "the cosmology issue");
   if (params_.restarts.enable)
     throw InputError(params_.file.string() +
@@ -158,8 +252,13 @@ void Simulation::drift_all(ParticleStore& particles, double dt) const {
   drift_ballistic(particles.gas, state_.box, dt);
 }
 
-ParticleStore Simulation::predicted_state(double time, SphFields* fields) const {
+ParticleStore Simulation::predicted_state(double time, SphFields* fields,
+                                          GravityOutputFields* gravity_fields) const {
   ParticleStore copy = state_.particles;
+  if (gravity_) {
+    gravity_->predict(time, copy, gravity_fields);
+    return copy;
+  }
   if (!hydro_) {
     drift_all(copy, time - time_);
     return copy;
@@ -170,6 +269,12 @@ ParticleStore Simulation::predicted_state(double time, SphFields* fields) const 
 }
 
 ConservedQuantities Simulation::totals_at(double time) const {
+  if (gravity_) {
+    GravityOutputFields g;
+    ConservedQuantities q = conserved_quantities(predicted_state(time, nullptr, &g));
+    q.potential_energy = g.potential_energy;
+    return q;
+  }
   if (time == time_ && !hydro_) return conserved_quantities(state_.particles);
   return conserved_quantities(predicted_state(time, nullptr));
 }
@@ -226,7 +331,26 @@ SnapshotContent Simulation::snapshot_content(double time) const {
   } else {
     c.hydro_scheme = {{"Scheme", std::string("None")}};
   }
-  c.gravity_scheme = {{"Scheme", std::string("None")}};
+  if (params_.physics.self_gravity) {
+    const auto& g = params_.gravity;
+    c.gravity_scheme = {
+        {"Scheme", std::string(g.direct ? "Direct summation"
+                                        : "Fast multipole method (Cartesian, Dehnen 2014)")},
+        {"Multipole order", g.multipole_order},
+        {"Multipole acceptance criterion",
+         std::string(g.MAC == MultipoleAcceptance::adaptive ? "adaptive" : "geometric")},
+        {"Opening angle", g.theta_cr},
+        {"Adaptive tolerance (epsilon_fmm)", g.epsilon_fmm},
+        {"Time integration eta", g.eta},
+        {"Softening kernel", std::string("Cubic spline (M4), support 2.8 epsilon")},
+        {"Max physical DM softening length (Plummer equivalent) [internal units]",
+         g.max_physical_DM_softening},
+        {"Max physical baryon softening length (Plummer equivalent) [internal units]",
+         g.max_physical_baryon_softening},
+        {"Tree rebuild frequency", g.rebuild_frequency}};
+  } else {
+    c.gravity_scheme = {{"Scheme", std::string("None")}};
+  }
   c.subgrid_scheme = {{"Cooling Model", std::string("None")},
                       {"Chemistry Model", std::string("None")},
                       {"Entropy floor", std::string("None")},
@@ -275,8 +399,15 @@ CellOccupancy occupancy_from_tree(const CellTree& tree, const KinematicArrays& p
 
 void Simulation::write_snapshot_at(double time) {
   SphFields fields;
-  ParticleStore copy = predicted_state(time, hydro_ ? &fields : nullptr);
+  GravityOutputFields gravity_fields;
+  ParticleStore copy =
+      predicted_state(time, hydro_ ? &fields : nullptr, gravity_ ? &gravity_fields : nullptr);
   SnapshotContent content = snapshot_content(time);
+  // Potentials and accelerations of every particle that feels gravity.
+  auto add_gravity_fields = [&](SnapshotParticleType& t) {
+    if (!gravity_) return;
+    for (auto& f : gravity_output_fields(gravity_fields.of(t.type))) t.fields.push_back(std::move(f));
+  };
   if (copy.gas.size()) {
     SnapshotParticleType t{.type = ParticleType::gas};
     if (hydro_) {
@@ -287,6 +418,7 @@ void Simulation::write_snapshot_at(double time) {
     } else {
       t.cells = sort_into_cells(content.grid, copy.gas);
       t.fields = gas_output_fields(copy.gas);
+      add_gravity_fields(t);
     }
     content.types.push_back(std::move(t));
   }
@@ -296,6 +428,7 @@ void Simulation::write_snapshot_at(double time) {
     SnapshotParticleType t{.type = type};
     t.cells = sort_into_cells(content.grid, *arrays);
     t.fields = kinematic_output_fields(*arrays);
+    add_gravity_fields(t);
     content.types.push_back(std::move(t));
   }
   const auto path = snapshot_path(params_.snapshots, next_snapshot_number_++);
@@ -347,6 +480,12 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
               << ", " << hydro_->tree().task_cells().size() << " task cells, "
               << hydro_->tree().leaves().size() << " leaves\n";
   }
+  if (gravity_) {
+    const auto init_start = Clock::now();
+    gravity_->initialise();
+    std::cout << "  initial gravity (" << gravity_->description()
+              << "): " << format_duration(seconds_since(init_start)) << "\n";
+  }
   std::cout << StepLog::header() << "\n";
   outputs_before(time_, true);
 
@@ -358,8 +497,9 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
   while (ti < max_integer_time) {
     const auto step_start = Clock::now();
     const IntegerTime ti_next =
-        hydro_ ? hydro_->next_end()
-               : ti + ticks_of_bin(std::min(ballistic_bin, largest_bin_allowed_at(ti)));
+        hydro_     ? hydro_->next_end()
+        : gravity_ ? gravity_->next_end()
+                   : ti + ticks_of_bin(std::min(ballistic_bin, largest_bin_allowed_at(ti)));
     const double t_next = timeline.physical_time(ti_next);
     const double dt = t_next - time_;
     outputs_before(t_next, false);
@@ -372,6 +512,14 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
       hydro_->step(step);
       drift_collisionless(state_.particles, dt);
       const StepStatistics& s = hydro_->last_step();
+      r.min_bin = s.min_bin;
+      r.max_bin = s.max_bin;
+      r.updates = s.active;
+      r.rebuilt = s.rebuilt;
+      r.interactions = s.interactions;
+    } else if (gravity_) {
+      gravity_->step(step);
+      const StepStatistics& s = gravity_->last_step();
       r.min_bin = s.min_bin;
       r.max_bin = s.max_bin;
       r.updates = s.active;
@@ -408,6 +556,7 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
                                                 all_every_step)
             << " of particles x steps), " << summary.snapshots_written << " snapshots";
   if (hydro_) std::cout << ", " << hydro_->rebuild_count() << " tree rebuilds";
+  if (gravity_) std::cout << ", " << gravity_->rebuild_count() << " gravity tree rebuilds";
   std::cout << ", " << format_duration(summary.wall_seconds) << " wall time.\n";
   return summary;
 }

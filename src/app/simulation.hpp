@@ -7,6 +7,7 @@
 
 #include "app/command_line.hpp"
 #include "core/timeline.hpp"
+#include "tasks/gravity_solver.hpp"
 #include "tasks/sph_solver.hpp"
 #include "app/output_schedule.hpp"
 #include "domain/top_level_grid.hpp"
@@ -35,6 +36,7 @@ class Simulation {
   int threads() const { return threads_; }
 
   const HydroSolver* hydro() const { return hydro_.get(); }
+  const GravitySolver* gravity() const { return gravity_.get(); }
 
   // Runs from time_begin to time_end, writing snapshots, timesteps.txt, statistics.txt and
   // used_parameters.yml into the current directory. With `task_dump_step`, writes the task
@@ -44,11 +46,13 @@ class Simulation {
  private:
   void check_enabled_physics() const;
   void prepare_gas();
+  void prepare_gravity();
   void write_snapshot_at(double time);
   SnapshotContent snapshot_content(double time) const;
   // The state at `time` (every particle drifted there, velocities and energies predicted),
   // for outputs between steps; the run's state is not touched.
-  ParticleStore predicted_state(double time, SphFields* fields) const;
+  ParticleStore predicted_state(double time, SphFields* fields,
+                                GravityOutputFields* gravity_fields = nullptr) const;
   void drift_collisionless(ParticleStore& particles, double dt) const;
   void drift_all(ParticleStore& particles, double dt) const;
   ConservedQuantities totals_at(double time) const;
@@ -58,6 +62,7 @@ class Simulation {
   InitialConditions state_;
   TopLevelGrid grid_;
   std::unique_ptr<HydroSolver> hydro_;
+  std::unique_ptr<GravitySolver> gravity_;  // gravity-only particles (scenes without hydro)
   double time_ = 0;
   int next_snapshot_number_ = 0;
 };

@@ -2,5 +2,6 @@
 add_library(kestrel_domain STATIC
   particles.cpp
   top_level_grid.cpp
-  cell_tree.cpp)
+  cell_tree.cpp
+  octree.cpp)
 target_link_libraries(kestrel_domain PUBLIC kestrel_core TBB::tbb)

@@ -1,6 +1,8 @@
 // Parameters of self-gravity (YAML section `Gravity`, SWIFT's key names).
 #pragma once
 
+#include <array>
+
 namespace kestrel {
 
 enum class MultipoleAcceptance { adaptive, geometric };
@@ -21,6 +23,19 @@ struct GravityParameters {
   double r_cut_max = 4.5;
   double r_cut_min = 0.1;
   double rebuild_frequency = 0.01;
+};
+
+// The external potentials' sections (PointMassPotential, IsothermalPotential,
+// HernquistPotential, NFWPotential); only the chosen one is read.
+struct ExternalPotentialParameters {
+  std::array<double, 3> position{0.0, 0.0, 0.0};
+  bool useabspos = true;  // position is absolute; false: relative to the box centre
+  double timestep_mult = 0.03;
+  double epsilon = 0.0;   // softening of the isothermal, Hernquist and NFW potentials
+  double mass = 0.0;      // point mass, Hernquist
+  double vrot = 0.0;      // isothermal
+  double scalelength = 0.0;  // Hernquist
+  double M_200 = 0.0, concentration = 0.0, critical_density = 0.0;  // NFW
 };
 
 struct CosmologyParameters {

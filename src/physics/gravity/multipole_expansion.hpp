@@ -1,0 +1,276 @@
+// Cartesian multipole and local (Taylor) expansions of the Newtonian potential, to total order
+// P, for the fast multipole method (Greengard & Rokhlin 1987; Cartesian form as in Dehnen 2000,
+// 2002, 2014). Pure functions: no tree, no threads.
+//
+// Notation. A multi-index n = (nx, ny, nz), |n| = nx + ny + nz, x^n = x^nx y^ny z^nz,
+// n! = nx! ny! nz!, C(n, m) = prod_i binom(n_i, m_i).
+//  - Multipole of a source cell about its centre z_A: M_n = sum_j m_j (x_j - z_A)^n, |n| <= P.
+//  - Taylor coefficients of 1/|R|: a_n(R) = (1/n!) d^n/dR^n (1/|R|), from the recursion
+//      |n| R^2 a_n = -(2|n| - 1) sum_i R_i a_{n - e_i} - (|n| - 1) sum_i a_{n - 2 e_i}
+//    (Lindsay & Krasny 2001, eq. 9, for derivatives in R), a_0 = 1/|R|.
+//  - Then 1/|R - d| = sum_n a_n(R) (-d)^n, and a target at z_B + y, with R0 = z_B - z_A, feels
+//      phi(z_B + y) = -G sum_k L_k y^k,
+//      L_k = sum_n (-1)^|n| C(n + k, n) M_n a_{n+k}(R0),   |n| + |k| <= P      (M2L)
+//    and its acceleration is a = -grad phi = G sum_k L_k grad(y^k)              (L2P).
+//  - Shifts: M2M moves a child's moments from z_c to z_p, M'_n = sum_{m<=n} C(n, m) M_m s^{n-m}
+//    with s = z_c - z_p; L2L moves a parent's coefficients to a child's centre,
+//    L'_m = sum_{k>=m} C(k, m) L_k s^{k-m} with s = z_c - z_p. Both are exact.
+// Truncating M2L at |n| + |k| <= P makes potential errors O(theta^(P+1)) and force errors
+// O(theta^P) for theta = (r_A + r_B) / |R0| (Dehnen 2002, sec. 2).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+namespace kestrel::gravity {
+
+// The multi-indices of total order <= P, ordered by order, then by nx descending, ny
+// descending: (0,0,0), (1,0,0), (0,1,0), (0,0,1), (2,0,0), ...
+template <int P>
+struct MultiIndices {
+  static_assert(P >= 0 && P <= 8);
+  static constexpr int count = (P + 1) * (P + 2) * (P + 3) / 6;
+  using Index = std::array<int, 3>;
+
+  static constexpr std::array<Index, count> make_list() {
+    std::array<Index, count> list{};
+    int i = 0;
+    for (int order = 0; order <= P; ++order)
+      for (int nx = order; nx >= 0; --nx)
+        for (int ny = order - nx; ny >= 0; --ny) list[i++] = {nx, ny, order - nx - ny};
+    return list;
+  }
+  static constexpr std::array<Index, count> list = make_list();
+
+  // Position of (nx, ny, nz) in `list` (requires nx + ny + nz <= P).
+  static constexpr int at(int nx, int ny, int nz) {
+    const int order = nx + ny + nz;
+    // Entries of lower orders, then position within this order.
+    const int before = order * (order + 1) * (order + 2) / 6;
+    const int rest = order - nx;  // ny + nz
+    // For a given nx the block of (ny, nz) has rest + 1 entries, blocks for larger nx first.
+    int offset = 0;
+    for (int r = 0; r < rest; ++r) offset += r + 1;
+    return before + offset + (rest - ny);
+  }
+  static constexpr int order_of(int i) { return list[i][0] + list[i][1] + list[i][2]; }
+};
+
+namespace detail {
+constexpr double binomial(int n, int k) {
+  double r = 1.0;
+  for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
+  return r;
+}
+template <int P>
+constexpr double binomial3(const typename MultiIndices<P>::Index& n,
+                           const typename MultiIndices<P>::Index& m) {
+  return binomial(n[0], m[0]) * binomial(n[1], m[1]) * binomial(n[2], m[2]);
+}
+
+// One term of a shift or M2L sum: out[target] += coefficient * in[source] * other[third].
+struct Term {
+  std::int16_t target, source, third;
+  double coefficient;
+};
+
+// M2L: target k, source n, third n + k, coefficient (-1)^|n| C(n + k, n).
+template <int P>
+constexpr int m2l_term_count() {
+  int c = 0;
+  using MI = MultiIndices<P>;
+  for (int k = 0; k < MI::count; ++k)
+    for (int n = 0; n < MI::count; ++n)
+      if (MI::order_of(k) + MI::order_of(n) <= P) ++c;
+  return c;
+}
+template <int P>
+constexpr auto make_m2l_terms() {
+  using MI = MultiIndices<P>;
+  std::array<Term, m2l_term_count<P>()> t{};
+  int c = 0;
+  for (int k = 0; k < MI::count; ++k)
+    for (int n = 0; n < MI::count; ++n) {
+      if (MI::order_of(k) + MI::order_of(n) > P) continue;
+      const auto& K = MI::list[k];
+      const auto& N = MI::list[n];
+      const typename MI::Index NK{N[0] + K[0], N[1] + K[1], N[2] + K[2]};
+      const double sign = MI::order_of(n) % 2 ? -1.0 : 1.0;
+      t[c++] = {static_cast<std::int16_t>(k), static_cast<std::int16_t>(n),
+                static_cast<std::int16_t>(MI::at(NK[0], NK[1], NK[2])),
+                sign * binomial3<P>(NK, N)};
+    }
+  return t;
+}
+
+// M2M: target n, source m <= n, third n - m (a power of the shift), coefficient C(n, m).
+template <int P>
+constexpr int shift_term_count() {
+  using MI = MultiIndices<P>;
+  int c = 0;
+  for (int n = 0; n < MI::count; ++n)
+    for (int m = 0; m < MI::count; ++m) {
+      const auto& N = MI::list[n];
+      const auto& M = MI::list[m];
+      if (M[0] <= N[0] && M[1] <= N[1] && M[2] <= N[2]) ++c;
+    }
+  return c;
+}
+template <int P>
+constexpr auto make_m2m_terms() {
+  using MI = MultiIndices<P>;
+  std::array<Term, shift_term_count<P>()> t{};
+  int c = 0;
+  for (int n = 0; n < MI::count; ++n)
+    for (int m = 0; m < MI::count; ++m) {
+      const auto& N = MI::list[n];
+      const auto& M = MI::list[m];
+      if (!(M[0] <= N[0] && M[1] <= N[1] && M[2] <= N[2])) continue;
+      t[c++] = {static_cast<std::int16_t>(n), static_cast<std::int16_t>(m),
+                static_cast<std::int16_t>(MI::at(N[0] - M[0], N[1] - M[1], N[2] - M[2])),
+                binomial3<P>(N, M)};
+    }
+  return t;
+}
+// L2L: target m, source k >= m, third k - m, coefficient C(k, m).
+template <int P>
+constexpr auto make_l2l_terms() {
+  using MI = MultiIndices<P>;
+  std::array<Term, shift_term_count<P>()> t{};
+  int c = 0;
+  for (int m = 0; m < MI::count; ++m)
+    for (int k = 0; k < MI::count; ++k) {
+      const auto& K = MI::list[k];
+      const auto& M = MI::list[m];
+      if (!(M[0] <= K[0] && M[1] <= K[1] && M[2] <= K[2])) continue;
+      t[c++] = {static_cast<std::int16_t>(m), static_cast<std::int16_t>(k),
+                static_cast<std::int16_t>(MI::at(K[0] - M[0], K[1] - M[1], K[2] - M[2])),
+                binomial3<P>(K, M)};
+    }
+  return t;
+}
+}  // namespace detail
+
+template <int P>
+using Coefficients = std::array<double, MultiIndices<P>::count>;
+
+// All monomials d^n, |n| <= P.
+template <int P>
+inline Coefficients<P> monomials(double dx, double dy, double dz) {
+  using MI = MultiIndices<P>;
+  std::array<double, P + 1> px{}, py{}, pz{};
+  px[0] = py[0] = pz[0] = 1.0;
+  for (int i = 1; i <= P; ++i) {
+    px[i] = px[i - 1] * dx;
+    py[i] = py[i - 1] * dy;
+    pz[i] = pz[i - 1] * dz;
+  }
+  Coefficients<P> out;
+  for (int i = 0; i < MI::count; ++i) {
+    const auto& n = MI::list[i];
+    out[i] = px[n[0]] * py[n[1]] * pz[n[2]];
+  }
+  return out;
+}
+
+// Taylor coefficients a_n(R) of 1/|R| for |n| <= P (R != 0).
+template <int P>
+inline Coefficients<P> inverse_distance_taylor(double rx, double ry, double rz) {
+  using MI = MultiIndices<P>;
+  Coefficients<P> a;
+  const double r2 = rx * rx + ry * ry + rz * rz;
+  const double inv_r2 = 1.0 / r2;
+  a[0] = std::sqrt(inv_r2);
+  const double R[3] = {rx, ry, rz};
+  for (int i = 1; i < MI::count; ++i) {
+    const auto n = MI::list[i];
+    const int order = n[0] + n[1] + n[2];
+    double first = 0.0, second = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      if (n[d] >= 1) {
+        auto m = n;
+        --m[d];
+        first += R[d] * a[MI::at(m[0], m[1], m[2])];
+      }
+      if (n[d] >= 2) {
+        auto m = n;
+        m[d] -= 2;
+        second += a[MI::at(m[0], m[1], m[2])];
+      }
+    }
+    a[i] = -((2 * order - 1) * first + (order - 1) * second) * inv_r2 / order;
+  }
+  return a;
+}
+
+// P2M: adds a particle of mass m at offset d = x - z from the expansion centre.
+template <int P>
+inline void add_particle_to_multipole(Coefficients<P>& M, double m, double dx, double dy,
+                                      double dz) {
+  const Coefficients<P> d = monomials<P>(dx, dy, dz);
+  for (int i = 0; i < MultiIndices<P>::count; ++i) M[i] += m * d[i];
+}
+
+// M2M: adds a child's moments (about its centre) to the parent's, s = z_child - z_parent.
+template <int P>
+inline void add_shifted_multipole(Coefficients<P>& parent, const Coefficients<P>& child,
+                                  double sx, double sy, double sz) {
+  static constexpr auto terms = detail::make_m2m_terms<P>();
+  const Coefficients<P> s = monomials<P>(sx, sy, sz);
+  for (const auto& t : terms) parent[t.target] += t.coefficient * child[t.source] * s[t.third];
+}
+
+// M2L: adds the field of source moments M (about z_A) to local coefficients L about z_B,
+// R0 = z_B - z_A. (The factor -G is applied at L2P.)
+template <int P>
+inline void add_multipole_to_local(Coefficients<P>& L, const Coefficients<P>& M, double rx,
+                                   double ry, double rz) {
+  static constexpr auto terms = detail::make_m2l_terms<P>();
+  const Coefficients<P> a = inverse_distance_taylor<P>(rx, ry, rz);
+  for (const auto& t : terms) L[t.target] += t.coefficient * M[t.source] * a[t.third];
+}
+
+// L2L: adds a parent's local coefficients, moved to the child's centre (s = z_child -
+// z_parent), to the child's.
+template <int P>
+inline void add_shifted_local(Coefficients<P>& child, const Coefficients<P>& parent, double sx,
+                              double sy, double sz) {
+  static constexpr auto terms = detail::make_l2l_terms<P>();
+  const Coefficients<P> s = monomials<P>(sx, sy, sz);
+  for (const auto& t : terms) child[t.target] += t.coefficient * parent[t.source] * s[t.third];
+}
+
+// L2P: potential (per unit G: phi / G) and acceleration (per unit G) at offset y from the
+// local expansion's centre.
+struct FieldAtPoint {
+  double potential = 0;  // phi / G
+  double ax = 0, ay = 0, az = 0;  // a / G
+};
+template <int P>
+inline FieldAtPoint evaluate_local(const Coefficients<P>& L, double yx, double yy, double yz) {
+  using MI = MultiIndices<P>;
+  const Coefficients<P> y = monomials<P>(yx, yy, yz);
+  FieldAtPoint f;
+  for (int i = 0; i < MI::count; ++i) {
+    const auto& k = MI::list[i];
+    f.potential -= L[i] * y[i];
+    if (k[0] >= 1) f.ax += k[0] * L[i] * y[MI::at(k[0] - 1, k[1], k[2])];
+    if (k[1] >= 1) f.ay += k[1] * L[i] * y[MI::at(k[0], k[1] - 1, k[2])];
+    if (k[2] >= 1) f.az += k[2] * L[i] * y[MI::at(k[0], k[1], k[2] - 1)];
+  }
+  return f;
+}
+
+// The "power" of order p of a multipole, sum over |n| = p of |M_n|: a bound on how strongly
+// the order-p term can act, for the adaptive acceptance criterion.
+template <int P>
+inline double multipole_power(const Coefficients<P>& M, int p) {
+  using MI = MultiIndices<P>;
+  double s = 0.0;
+  for (int i = 0; i < MI::count; ++i)
+    if (MI::order_of(i) == p) s += std::abs(M[i]);
+  return s;
+}
+
+}  // namespace kestrel::gravity

@@ -1,0 +1,61 @@
+// Self-gravity forces on the gravity octree: the fast multipole method (Cartesian expansions of
+// src/physics/gravity/multipole_expansion.hpp, order chosen at run time) or direct summation,
+// as tasks of a TaskGraph. Each call computes accelerations and potentials of the active
+// particles from all particles; every task writes only its own task node's data, and every sum
+// runs in a fixed order, so results are bitwise identical for any number of threads.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+
+#include "domain/octree.hpp"
+#include "physics/gravity/gravity_parameters.hpp"
+
+namespace kestrel {
+
+struct GravityForceSettings {
+  double G = 1.0;
+  bool direct = false;  // direct summation over all pairs (checks)
+  MultipoleAcceptance mac = MultipoleAcceptance::adaptive;
+  double theta_cr = 0.7;     // geometric criterion: (r_A + r_B) < theta_cr |R|
+  double epsilon_fmm = 1e-3; // adaptive: estimated force error < epsilon_fmm |a_previous|
+  int order = 4;             // multipole order P (1 ... 6)
+};
+
+// Particles in tree order. `support`: the softening kernel's support H = 2.8 eps (0:
+// Newtonian).
+struct GravitySources {
+  std::span<const double> x, y, z, mass, support;
+};
+
+// Written for the active particles only: acceleration and specific potential (self-gravity).
+struct GravityResults {
+  std::span<double> ax, ay, az, potential;
+};
+
+struct GravityWorkCounts {
+  std::uint64_t particle_pairs = 0;     // P2P (or direct) pair evaluations
+  std::uint64_t multipole_to_local = 0; // M2L interactions
+};
+
+class GravityForces {
+ public:
+  virtual ~GravityForces() = default;
+  // Accelerations and potentials of the particles with active[i] != 0 (all of them if
+  // `active` is empty). `a_previous` holds each particle's |a| from its last force (the
+  // adaptive criterion's scale); empty, the geometric criterion with theta_cr is used. If
+  // given, `after(task_node)` runs (in a task of its own) once a task node's results are final.
+  virtual GravityWorkCounts compute(const Octree& tree, const GravitySources& sources,
+                                    std::span<const std::uint8_t> active,
+                                    std::span<const double> a_previous,
+                                    const GravityResults& out,
+                                    const std::function<void(std::int32_t)>& after = {}) = 0;
+  virtual const GravityForceSettings& settings() const = 0;
+};
+
+// The FMM at settings.order, or direct summation with settings.direct.
+std::unique_ptr<GravityForces> make_gravity_forces(const GravityForceSettings& settings);
+
+}  // namespace kestrel

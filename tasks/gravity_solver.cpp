@@ -1,0 +1,376 @@
+// Time integration of gravity-only particles (see gravity_solver.hpp).
+//
+// Kick-drift-kick in each particle's own bin: a particle active at t (its step [t_b, t_e] ends
+// there) gets v += a(t) (t_e - t_b) / 2 (the second half kick of the step that ended), a new
+// step dt = min(sqrt(2 eta eps / |a_self|), external criterion, dt_max) rounded down to a
+// power-of-two bin allowed at t, and v += a(t) dt_new / 2 (the first half kick). Between
+// kicks positions drift with the half-kicked velocity, which makes the scheme the symplectic
+// leapfrog for a global step; outputs predict v(t) = v + a (t - t_mid).
+#include "tasks/gravity_solver.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
+
+#include "core/error.hpp"
+#include "physics/gravity/softened_gravity.hpp"
+
+namespace kestrel {
+
+namespace {
+
+struct GravityParticles {
+  std::vector<double> x, y, z, vx, vy, vz, mass, support, softening;
+  std::vector<double> ax, ay, az;              // total, at the particle's last kick
+  std::vector<double> self_ax, self_ay, self_az, self_potential, external_potential;
+  std::vector<double> a_self_norm;             // |a_self| of the last force (adaptive MAC)
+  std::vector<IntegerTime> ti_begin, ti_end;
+  std::vector<TimeBin> bin;
+  std::vector<std::uint8_t> type;              // ParticleType as int
+  std::vector<std::uint32_t> index;            // in the store's arrays of its type
+  std::vector<std::uint64_t> id;               // ParticleIDs
+
+  template <class F>
+  void for_each_array(F&& f) {
+    f(x); f(y); f(z); f(vx); f(vy); f(vz); f(mass); f(support); f(softening);
+    f(ax); f(ay); f(az); f(self_ax); f(self_ay); f(self_az); f(self_potential);
+    f(external_potential); f(a_self_norm); f(ti_begin); f(ti_end); f(bin); f(type); f(index); f(id);
+  }
+  void resize(std::size_t n) {
+    for_each_array([n](auto& a) { a.resize(n); });
+  }
+  std::size_t size() const { return x.size(); }
+};
+
+std::string type_name(std::uint8_t t) {
+  return std::string(particle_type_name(static_cast<ParticleType>(t)));
+}
+
+class GravitySolverImpl final : public GravitySolver {
+ public:
+  GravitySolverImpl(const ParticleStore& store, const GravitySolverSettings& s)
+      : settings_(s), timeline_(s.time.timeline) {
+    std::size_t n = 0;
+    for (ParticleType t : all_particle_types) n += store.count(t);
+    p_.resize(n);
+    std::size_t k = 0;
+    for (ParticleType t : all_particle_types) {
+      const KinematicArrays& a = store.kinematics(t);
+      const double eps =
+          t == ParticleType::gas ? s.softening_baryons : s.softening_dark_matter;
+      for (std::size_t i = 0; i < a.size(); ++i, ++k) {
+        p_.x[k] = a.x[i];
+        p_.y[k] = a.y[i];
+        p_.z[k] = a.z[i];
+        p_.vx[k] = a.vx[i];
+        p_.vy[k] = a.vy[i];
+        p_.vz[k] = a.vz[i];
+        p_.mass[k] = a.mass[i];
+        p_.softening[k] = eps;
+        p_.support[k] = gravity::plummer_to_support * eps;
+        p_.type[k] = static_cast<std::uint8_t>(t);
+        p_.index[k] = static_cast<std::uint32_t>(i);
+        p_.id[k] = a.id[i];
+        p_.ti_begin[k] = p_.ti_end[k] = 0;
+        p_.bin[k] = 0;
+      }
+    }
+    if (s.self_gravity) forces_ = make_gravity_forces(s.forces);
+    active_.assign(n, 1);
+    rebuild();
+  }
+
+  std::string description() const override {
+    std::string d;
+    const auto& f = settings_.forces;
+    char buf[200];
+    if (settings_.self_gravity) {
+      if (f.direct)
+        std::snprintf(buf, sizeof buf, "self-gravity by direct summation");
+      else if (f.mac == MultipoleAcceptance::adaptive)
+        std::snprintf(buf, sizeof buf,
+                      "self-gravity FMM (order %d, adaptive MAC epsilon_fmm %g)", f.order,
+                      f.epsilon_fmm);
+      else
+        std::snprintf(buf, sizeof buf, "self-gravity FMM (order %d, geometric MAC theta_cr %g)",
+                      f.order, f.theta_cr);
+      d = buf;
+    }
+    if (settings_.external.enabled()) {
+      if (!d.empty()) d += ", ";
+      d += "external potential";
+    }
+    return d;
+  }
+
+  void initialise() override {
+    std::fill(active_.begin(), active_.end(), 1);
+    ti_now_ = 0;
+    if (settings_.self_gravity) {
+      // The adaptive criterion needs |a|: a first pass with the geometric one gives it.
+      if (settings_.forces.mac == MultipoleAcceptance::adaptive && !settings_.forces.direct) {
+        self_forces({}, {});
+        for (std::size_t i = 0; i < p_.size(); ++i) p_.a_self_norm[i] = self_norm(i);
+      }
+    }
+    advance_active(true);
+  }
+
+  IntegerTime next_end() const override { return next_end_; }
+  const StepStatistics& last_step() const override { return last_; }
+  std::int64_t rebuild_count() const override { return rebuilds_; }
+
+  void step(std::int64_t step) override {
+    step_ = step;
+    const IntegerTime ti_next = next_end_;
+    const double dt = timeline_.physical_time(ti_next) - timeline_.physical_time(ti_now_);
+    const std::size_t n = p_.size();
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i < r.end(); ++i) {
+        p_.x[i] += p_.vx[i] * dt;
+        p_.y[i] += p_.vy[i] * dt;
+        p_.z[i] += p_.vz[i] * dt;
+      }
+    });
+    ti_now_ = ti_next;
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < n; ++i) count += (active_[i] = p_.ti_end[i] == ti_now_);
+    bool rebuilt = false;
+    if (static_cast<double>(count) > settings_.rebuild_frequency * static_cast<double>(n)) {
+      rebuild();
+      rebuilt = true;
+      for (std::size_t i = 0; i < n; ++i) active_[i] = p_.ti_end[i] == ti_now_;
+    }
+    advance_active(false);
+    last_.rebuilt = rebuilt;
+  }
+
+  void predict(double t, ParticleStore& out, GravityOutputFields* fields) const override {
+    const std::size_t n = p_.size();
+    const double t_now = timeline_.physical_time(ti_now_);
+    const double dt = t - t_now;
+    GravityParticles q;  // predicted positions in tree order (for the fields)
+    if (fields) {
+      q.x.resize(n);
+      q.y.resize(n);
+      q.z.resize(n);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      KinematicArrays& a = out.kinematics(static_cast<ParticleType>(p_.type[i]));
+      const std::size_t j = p_.index[i];
+      const double t_mid =
+          0.5 * (timeline_.physical_time(p_.ti_begin[i]) + timeline_.physical_time(p_.ti_end[i]));
+      a.x[j] = p_.x[i] + p_.vx[i] * dt;
+      a.y[j] = p_.y[i] + p_.vy[i] * dt;
+      a.z[j] = p_.z[i] + p_.vz[i] * dt;
+      a.vx[j] = p_.vx[i] + p_.ax[i] * (t - t_mid);
+      a.vy[j] = p_.vy[i] + p_.ay[i] * (t - t_mid);
+      a.vz[j] = p_.vz[i] + p_.az[i] * (t - t_mid);
+      if (fields) {
+        q.x[i] = a.x[j];
+        q.y[i] = a.y[j];
+        q.z[i] = a.z[j];
+      }
+    }
+    if (!fields) return;
+    for (ParticleType type : all_particle_types) {
+      GravityFieldsOfType& f = fields->of(type);
+      const std::size_t m = out.count(type);
+      for (auto* v : {&f.potential, &f.self_potential, &f.external_potential, &f.ax, &f.ay,
+                      &f.az})
+        v->assign(m, 0.0);
+    }
+    std::vector<double> ax(n, 0.0), ay(n, 0.0), az(n, 0.0), pot(n, 0.0);
+    if (settings_.self_gravity) {
+      auto forces = make_gravity_forces(settings_.forces);
+      const GravitySources src{q.x, q.y, q.z, p_.mass, p_.support};
+      forces->compute(tree_, src, {}, p_.a_self_norm, GravityResults{ax, ay, az, pot});
+    }
+    double energy = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const gravity::ExternalField e = settings_.external.at(q.x[i], q.y[i], q.z[i]);
+      GravityFieldsOfType& f = fields->of(static_cast<ParticleType>(p_.type[i]));
+      const std::size_t j = p_.index[i];
+      f.self_potential[j] = pot[i];
+      f.external_potential[j] = e.potential;
+      f.potential[j] = pot[i] + e.potential;
+      f.ax[j] = ax[i] + e.ax;
+      f.ay[j] = ay[i] + e.ay;
+      f.az[j] = az[i] + e.az;
+      energy += p_.mass[i] * (0.5 * pot[i] + e.potential);
+    }
+    fields->potential_energy = energy;
+  }
+
+ private:
+  double self_norm(std::size_t i) const {
+    return std::sqrt(p_.self_ax[i] * p_.self_ax[i] + p_.self_ay[i] * p_.self_ay[i] +
+                     p_.self_az[i] * p_.self_az[i]);
+  }
+
+  void rebuild() {
+    std::vector<std::size_t> order;
+    tree_ = Octree::build(p_.x, p_.y, p_.z, settings_.tree, order);
+    p_.for_each_array([&](auto& a) {
+      auto copy = a;
+      for (std::size_t i = 0; i < order.size(); ++i) a[i] = copy[order[i]];
+    });
+    {
+      auto copy = active_;
+      for (std::size_t i = 0; i < order.size(); ++i) active_[i] = copy[order[i]];
+    }
+    ++rebuilds_;
+  }
+
+  GravityWorkCounts self_forces(std::span<const std::uint8_t> active,
+                                const std::function<void(std::int32_t)>& after) {
+    const GravitySources src{p_.x, p_.y, p_.z, p_.mass, p_.support};
+    const bool adaptive_ready = have_norms_;
+    const GravityResults out{p_.self_ax, p_.self_ay, p_.self_az, p_.self_potential};
+    const auto counts = forces_->compute(tree_, src, active,
+                                         adaptive_ready ? std::span<const double>(p_.a_self_norm)
+                                                        : std::span<const double>(),
+                                         out, after);
+    have_norms_ = true;
+    return counts;
+  }
+
+  // Kick, new bin and first half kick of the active particles of task node `t`.
+  void kick_node(std::int32_t t, std::vector<std::string>& errors, std::size_t slot) {
+    const OctreeNode& node = tree_.nodes()[t];
+    const auto& ts = settings_.time;
+    const double t_now = timeline_.physical_time(ti_now_);
+    const int max_bin_now = largest_bin_allowed_at(ti_now_);
+    for (std::int32_t i = node.begin; i < node.end; ++i) {
+      if (!active_[i]) continue;
+      const gravity::ExternalField e = settings_.external.at(p_.x[i], p_.y[i], p_.z[i]);
+      double axi = e.ax, ayi = e.ay, azi = e.az;
+      if (settings_.self_gravity) {
+        axi += p_.self_ax[i];
+        ayi += p_.self_ay[i];
+        azi += p_.self_az[i];
+        p_.a_self_norm[i] = self_norm(i);
+      }
+      p_.external_potential[i] = e.potential;
+      if (!std::isfinite(axi) || !std::isfinite(ayi) || !std::isfinite(azi)) {
+        if (errors[slot].empty())
+          errors[slot] = particle_message(i) + ": its acceleration is not finite (" +
+                         std::to_string(axi) + ", " + std::to_string(ayi) + ", " +
+                         std::to_string(azi) +
+                         "); coincident particles without softening?";
+        continue;
+      }
+      const double dt_old =
+          timeline_.physical_time(p_.ti_end[i]) - timeline_.physical_time(p_.ti_begin[i]);
+      p_.vx[i] += 0.5 * dt_old * axi;
+      p_.vy[i] += 0.5 * dt_old * ayi;
+      p_.vz[i] += 0.5 * dt_old * azi;
+      p_.ax[i] = axi;
+      p_.ay[i] = ayi;
+      p_.az[i] = azi;
+      double dt = ts.dt_max;
+      if (settings_.self_gravity && p_.a_self_norm[i] > 0.0)
+        dt = std::min(dt, std::sqrt(2.0 * settings_.eta * p_.softening[i] / p_.a_self_norm[i]));
+      dt = std::min(dt, settings_.external.time_step(p_.x[i], p_.y[i], p_.z[i]));
+      if (dt < ts.dt_min) {
+        if (errors[slot].empty()) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf,
+                        ": its time step %.6g is below TimeIntegration:dt_min = %.6g (|a| = "
+                        "%.6g) at t = %.6g",
+                        dt, ts.dt_min, std::sqrt(axi * axi + ayi * ayi + azi * azi), t_now);
+          errors[slot] = particle_message(i) + buf;
+        }
+        continue;
+      }
+      const int bin = std::min(timeline_.bin_for_time_step(dt), max_bin_now);
+      p_.bin[i] = static_cast<TimeBin>(std::max(bin, 0));
+    }
+  }
+
+  void first_half_kick(std::size_t i) {
+    p_.ti_begin[i] = ti_now_;
+    p_.ti_end[i] = ti_now_ + ticks_of_bin(p_.bin[i]);
+    const double dt =
+        timeline_.physical_time(p_.ti_end[i]) - timeline_.physical_time(p_.ti_begin[i]);
+    p_.vx[i] += 0.5 * dt * p_.ax[i];
+    p_.vy[i] += 0.5 * dt * p_.ay[i];
+    p_.vz[i] += 0.5 * dt * p_.az[i];
+  }
+
+  std::string particle_message(std::size_t i) const {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, " at (%.6g, %.6g, %.6g)", p_.x[i], p_.y[i], p_.z[i]);
+    return type_name(p_.type[i]) + " particle with ID " + std::to_string(p_.id[i]) + buf + (step_ > 0 ? " in step " + std::to_string(step_)
+                                                           : std::string(" at the start"));
+  }
+
+  // Forces, kicks and new bins of the active particles; then the next end.
+  void advance_active(bool first) {
+    const auto task_nodes = tree_.task_nodes();
+    std::vector<std::string> errors(task_nodes.size());
+    std::vector<std::int32_t> slot_of(tree_.nodes().size(), -1);
+    for (std::size_t k = 0; k < task_nodes.size(); ++k)
+      slot_of[task_nodes[k]] = static_cast<std::int32_t>(k);
+    // Bins of the steps that end now, for the step log.
+    int min_bin = max_time_bin + 1, max_bin = -1;
+    std::uint64_t count = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (active_[i]) {
+        ++count;
+        min_bin = std::min<int>(min_bin, p_.bin[i]);
+        max_bin = std::max<int>(max_bin, p_.bin[i]);
+      }
+    auto kick = [&](std::int32_t t) { kick_node(t, errors, slot_of[t]); };
+    GravityWorkCounts counts;
+    if (settings_.self_gravity) {
+      counts = self_forces(active_, kick);
+    } else {
+      tbb::parallel_for(std::size_t{0}, task_nodes.size(),
+                        [&](std::size_t k) { kick(task_nodes[k]); });
+    }
+    for (const auto& e : errors)
+      if (!e.empty()) throw PhysicsError(e);
+    if (settings_.time.global_time_step) {
+      int bin = max_time_bin;
+      for (std::size_t i = 0; i < p_.size(); ++i) bin = std::min<int>(bin, p_.bin[i]);
+      for (std::size_t i = 0; i < p_.size(); ++i) p_.bin[i] = static_cast<TimeBin>(bin);
+    }
+    IntegerTime next = max_integer_time;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (active_[i]) first_half_kick(i);
+      next = std::min(next, p_.ti_end[i]);
+    }
+    next_end_ = p_.size() ? next : max_integer_time;
+    last_ = StepStatistics{};
+    last_.active = count;
+    last_.min_bin = first ? 0 : min_bin;
+    last_.max_bin = first ? 0 : max_bin;
+    last_.interactions = counts.particle_pairs + counts.multipole_to_local;
+  }
+
+  GravitySolverSettings settings_;
+  Timeline timeline_;
+  GravityParticles p_;
+  std::vector<std::uint8_t> active_;
+  Octree tree_;
+  std::unique_ptr<GravityForces> forces_;
+  IntegerTime ti_now_ = 0, next_end_ = 0;
+  std::int64_t rebuilds_ = 0, step_ = 0;
+  bool have_norms_ = false;
+  StepStatistics last_;
+};
+
+}  // namespace
+
+std::unique_ptr<GravitySolver> make_gravity_solver(const ParticleStore& store,
+                                                   const GravitySolverSettings& settings) {
+  return std::make_unique<GravitySolverImpl>(store, settings);
+}
+
+}  // namespace kestrel

@@ -1,0 +1,74 @@
+// Time integration of particles that feel only gravity (dark matter, stars, and gas when the
+// scene has no hydro): self-gravity from the FMM (tasks/gravity_forces.hpp) and/or an external
+// potential, each particle in its own power-of-two bin on the integer timeline with
+// kick-drift-kick (docs/physics.md, "Gravity").
+//
+// The solver keeps its own copies of the particles (positions, velocities, masses, softening,
+// accelerations, potentials, bins), sorted into the gravity octree; `predict` writes the state
+// at any time back in the store's order. A step goes to the earliest end of a particle's step:
+// every particle is drifted (the multipoles need every source at the same time), the tree is
+// rebuilt when more than Gravity:rebuild_frequency of the particles are active (otherwise the
+// node sizes and multipoles are recomputed from the drifted positions, so the expansion stays
+// exact about the current centres), forces are computed for the active particles only, and
+// those get the second half kick, a new bin and the first half kick.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "domain/octree.hpp"
+#include "domain/particles.hpp"
+#include "physics/gravity/external_potentials.hpp"
+#include "tasks/gravity_forces.hpp"
+#include "tasks/time_stepping.hpp"
+
+namespace kestrel {
+
+struct GravitySolverSettings {
+  bool self_gravity = true;
+  GravityForceSettings forces;
+  gravity::ExternalPotential external;
+  double eta = 0.025;                 // dt = sqrt(2 eta eps / |a|)
+  double softening_dark_matter = 0.0; // Plummer-equivalent eps of PartType1 and PartType4
+  double softening_baryons = 0.0;     // of PartType0
+  double rebuild_frequency = 0.01;
+  OctreeParameters tree;
+  TimeSteppingSettings time;
+};
+
+// Per particle type, in the store's order: what snapshots and statistics need.
+struct GravityFieldsOfType {
+  std::vector<double> potential;           // self-gravity + external, specific
+  std::vector<double> self_potential;      // self-gravity only
+  std::vector<double> external_potential;  // external only
+  std::vector<double> ax, ay, az;          // total acceleration
+};
+struct GravityOutputFields {
+  GravityFieldsOfType gas, dark_matter, stars;
+  GravityFieldsOfType& of(ParticleType t) {
+    return t == ParticleType::gas ? gas : t == ParticleType::dark_matter ? dark_matter : stars;
+  }
+  double potential_energy = 0;  // 1/2 sum m phi_self + sum m phi_ext
+};
+
+class GravitySolver {
+ public:
+  virtual ~GravitySolver() = default;
+  // At time_begin: forces of every particle, first bins and first half kicks.
+  virtual void initialise() = 0;
+  virtual IntegerTime next_end() const = 0;
+  virtual void step(std::int64_t step) = 0;
+  virtual const StepStatistics& last_step() const = 0;
+  virtual std::int64_t rebuild_count() const = 0;
+  // The state at physical time t: positions drifted and velocities predicted to t, written
+  // into `out` (which has the store's layout); with `fields`, the potentials and accelerations
+  // of every particle at t (a full force evaluation on the predicted positions).
+  virtual void predict(double t, ParticleStore& out, GravityOutputFields* fields) const = 0;
+  virtual std::string description() const = 0;  // for the banner
+};
+
+// Takes copies of the particles of `store` (every type it holds).
+std::unique_ptr<GravitySolver> make_gravity_solver(const ParticleStore& store,
+                                                   const GravitySolverSettings& settings);
+
+}  // namespace kestrel

@@ -1,0 +1,31 @@
+// What the solvers share about time stepping: the settings of the integer timeline and what a
+// step did.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "core/timeline.hpp"
+
+namespace kestrel {
+
+// How particles are stepped on the integer timeline.
+struct TimeSteppingSettings {
+  Timeline timeline{0.0, 1.0};
+  double dt_min = 0.0;       // a particle needing a smaller step is a fatal error
+  double dt_max = INFINITY;  // the largest step
+  bool global_time_step = false;  // every particle in the smallest bin
+  bool limiter = true;  // neighbours' bins differ by at most 2; sleeping ones are woken
+};
+
+// What the last step did.
+struct StepStatistics {
+  std::uint64_t active = 0;  // particles whose step ended (and that were updated)
+  int min_bin = 0, max_bin = 0;  // smallest and largest bin of the steps that ended
+  std::uint64_t interactions = 0;  // SPH: pairs inside the kernel support (density incl. the
+                                   // ghost's iterations, and force); gravity: P2P pairs + M2L
+  std::uint64_t woken = 0;   // particles whose step the limiter cut short
+  bool rebuilt = false;
+};
+
+}  // namespace kestrel

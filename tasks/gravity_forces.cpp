@@ -18,9 +18,12 @@
 //  - always: r_A + r_B < R (the expansion converges) and R - r_A - r_B >= max(H_A, H_B), the
 //    largest softening supports, so every pair across the two nodes is Newtonian;
 //  - geometric: r_A + r_B < theta_cr R;
-//  - adaptive (after Dehnen 2014, sec. 2.3; SWIFT's epsilon_fmm): the estimated force error of
-//    the truncated expansion, G M_A (r_A + r_B)^P / R^(P+2), is below epsilon_fmm times the
-//    smallest |a| (from the previous step) of B's active particles.
+//  - adaptive (after Dehnen 2014, sec. 2.3; SWIFT's epsilon_fmm): in addition to the geometric
+//    test (kept as a safety: near theta = 1 the series converges too slowly for any estimate),
+//    the estimated force error of the truncated expansion,
+//    (P + 1) G M_A theta^P / ((1 - theta)^2 R^2) with theta = (r_A + r_B) / R (the size of the
+//    Taylor remainder of order P), is below epsilon_fmm times the smallest |a| (from the
+//    previous step) of B's active particles.
 #include "tasks/gravity_forces.hpp"
 
 #include <algorithm>
@@ -220,13 +223,15 @@ class FmmForces final : public GravityForces {
     if (rsum * rsum >= r2) return false;
     const double r = std::sqrt(r2);
     if (r - rsum < std::max(A.max_support, B.max_support)) return false;
-    if (settings_.mac == MultipoleAcceptance::geometric || a_previous_.empty())
-      return rsum < settings_.theta_cr * r;
-    // G M_A rsum^P / R^(P+2) < eps |a|_min
+    if (!(rsum < settings_.theta_cr * r)) return false;
+    if (settings_.mac == MultipoleAcceptance::geometric || a_previous_.empty()) return true;
+    // Bound on the force error of the truncated expansion (the Taylor remainder of order P
+    // for displacements up to r_A + r_B): (P + 1) G M_A theta^P / ((1 - theta)^2 R^2).
     const double q = rsum / r;
     double qp = 1.0;
     for (int k = 0; k < P; ++k) qp *= q;
-    return settings_.G * A.mass * qp / r2 < settings_.epsilon_fmm * B.a_min;
+    const double error = (P + 1) * settings_.G * A.mass * qp / ((1.0 - q) * (1.0 - q) * r2);
+    return error < settings_.epsilon_fmm * B.a_min;
   }
 
   void pair_interaction(std::int32_t b, std::int32_t a, std::uint64_t& pairs) {

@@ -1,0 +1,390 @@
+// Self-gravity: the multipole algebra (Taylor coefficients, shifts, convergence with order),
+// the softened pair field, the external potentials' fields, whole-tree FMM forces against
+// direct summation, independence of the thread count and of the active set, and energy
+// conservation of the time integration.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "physics/gravity/external_potentials.hpp"
+#include "physics/gravity/multipole_expansion.hpp"
+#include "physics/gravity/softened_gravity.hpp"
+#include "physics/conserved_quantities.hpp"
+#include "tasks/gravity_forces.hpp"
+#include "tasks/gravity_solver.hpp"
+
+using namespace kestrel;
+namespace g = kestrel::gravity;
+
+namespace {
+
+struct PointSet {
+  std::vector<double> x, y, z, m, h;
+  std::size_t size() const { return x.size(); }
+  void add(double px, double py, double pz, double pm, double ph = 0.0) {
+    x.push_back(px);
+    y.push_back(py);
+    z.push_back(pz);
+    m.push_back(pm);
+    h.push_back(ph);
+  }
+};
+
+// Uniform points in a ball of radius r about c, with masses in [0.5, 1.5).
+PointSet ball(std::size_t n, double r, std::array<double, 3> c, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), mass(0.5, 1.5);
+  PointSet p;
+  while (p.size() < n) {
+    const double a = u(rng), b = u(rng), d = u(rng);
+    if (a * a + b * b + d * d > 1.0) continue;
+    p.add(c[0] + r * a, c[1] + r * b, c[2] + r * d, mass(rng));
+  }
+  return p;
+}
+
+// A Plummer sphere (a = 1, total mass 1) by inverting M(<r): a clustered set with a dense
+// core, positions only; truncated at 20 a.
+PointSet plummer(std::size_t n, unsigned seed, double support = 0.0) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0), u11(-1.0, 1.0);
+  PointSet p;
+  while (p.size() < n) {
+    const double X = u01(rng);
+    if (X <= 0.0) continue;
+    const double r = 1.0 / std::sqrt(std::pow(X, -2.0 / 3.0) - 1.0);
+    if (r > 20.0) continue;
+    const double c = u11(rng), phi = 2.0 * std::numbers::pi * u01(rng);
+    const double s = std::sqrt(1.0 - c * c);
+    p.add(r * s * std::cos(phi), r * s * std::sin(phi), r * c, 1.0 / static_cast<double>(n),
+          support);
+  }
+  return p;
+}
+
+struct Field {
+  std::vector<double> ax, ay, az, pot;
+  explicit Field(std::size_t n) : ax(n), ay(n), az(n), pot(n) {}
+};
+
+// Direct softened sums (G = 1), the reference.
+Field direct(const PointSet& p) {
+  Field f(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      if (i == j) continue;
+      const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+      const auto s = g::softened_pair_field(dx * dx + dy * dy + dz * dz, std::max(p.h[i], p.h[j]));
+      f.pot[i] += p.m[j] * s.potential_per_Gm;
+      f.ax[i] -= p.m[j] * s.force_factor * dx;
+      f.ay[i] -= p.m[j] * s.force_factor * dy;
+      f.az[i] -= p.m[j] * s.force_factor * dz;
+    }
+  return f;
+}
+
+// Sorts p into an octree and computes the FMM (or direct) field in tree order; p is permuted.
+Field tree_field(PointSet& p, const GravityForceSettings& s, Octree& tree,
+                 std::span<const std::uint8_t> active = {},
+                 std::span<const double> a_previous = {}, OctreeParameters tp = {16, 200}) {
+  std::vector<std::size_t> order;
+  tree = Octree::build(p.x, p.y, p.z, tp, order);
+  for (auto* a : {&p.x, &p.y, &p.z, &p.m, &p.h}) {
+    auto c = *a;
+    for (std::size_t i = 0; i < order.size(); ++i) (*a)[i] = c[order[i]];
+  }
+  Field f(p.size());
+  auto forces = make_gravity_forces(s);
+  forces->compute(tree, GravitySources{p.x, p.y, p.z, p.m, p.h}, active, a_previous,
+                  GravityResults{f.ax, f.ay, f.az, f.pot});
+  return f;
+}
+
+// Relative force errors |a - a_ref| / |a_ref|, sorted.
+std::vector<double> relative_errors(const Field& f, const Field& ref) {
+  std::vector<double> e(f.ax.size());
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    const double dx = f.ax[i] - ref.ax[i], dy = f.ay[i] - ref.ay[i], dz = f.az[i] - ref.az[i];
+    const double a = std::sqrt(ref.ax[i] * ref.ax[i] + ref.ay[i] * ref.ay[i] +
+                               ref.az[i] * ref.az[i]);
+    e[i] = std::sqrt(dx * dx + dy * dy + dz * dz) / a;
+  }
+  std::sort(e.begin(), e.end());
+  return e;
+}
+double percentile(const std::vector<double>& sorted, double q) {
+  return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))];
+}
+
+}  // namespace
+
+TEST(MultipoleAlgebra, IndexTableIsConsistent) {
+  using MI = g::MultiIndices<6>;
+  EXPECT_EQ(MI::count, 84);
+  for (int i = 0; i < MI::count; ++i) {
+    const auto& n = MI::list[i];
+    EXPECT_EQ(MI::at(n[0], n[1], n[2]), i);
+    if (i > 0) {
+      EXPECT_GE(MI::order_of(i), MI::order_of(i - 1));
+    }
+  }
+}
+
+TEST(MultipoleAlgebra, TaylorCoefficientsOfInverseDistance) {
+  const double x = 0.7, y = -0.4, z = 1.3;
+  const double r = std::sqrt(x * x + y * y + z * z);
+  const auto a = g::inverse_distance_taylor<4>(x, y, z);
+  using MI = g::MultiIndices<4>;
+  const double r3 = r * r * r, r5 = r3 * r * r, r7 = r5 * r * r;
+  EXPECT_NEAR(a[0], 1.0 / r, 1e-15);
+  EXPECT_NEAR(a[MI::at(1, 0, 0)], -x / r3, 1e-15);
+  EXPECT_NEAR(a[MI::at(0, 0, 1)], -z / r3, 1e-15);
+  EXPECT_NEAR(a[MI::at(2, 0, 0)], 0.5 * (3 * x * x / r5 - 1 / r3), 1e-15);
+  EXPECT_NEAR(a[MI::at(1, 1, 0)], 3 * x * y / r5, 1e-15);
+  // d^3/dx dy dz (1/r) = -15 x y z / r^7 (n! = 1)
+  EXPECT_NEAR(a[MI::at(1, 1, 1)], -15 * x * y * z / r7, 1e-15);
+  // Every coefficient against a central finite difference of the one below it in x.
+  const double d = 1e-5;
+  const auto ap = g::inverse_distance_taylor<4>(x + d, y, z);
+  const auto am = g::inverse_distance_taylor<4>(x - d, y, z);
+  for (int i = 0; i < MI::count; ++i) {
+    const auto& n = MI::list[i];
+    if (MI::order_of(i) == 4) continue;
+    // d/dx a_n = (n_x + 1) a_{n + e_x}
+    const double fd = (ap[i] - am[i]) / (2 * d);
+    const double exact = (n[0] + 1) * a[MI::at(n[0] + 1, n[1], n[2])];
+    EXPECT_NEAR(fd, exact, 1e-7 * std::max(1.0, std::abs(exact))) << i;
+  }
+}
+
+TEST(MultipoleAlgebra, ShiftsAreExact) {
+  // M2M: moments of a set about z_p equal the shifted moments about z_c.
+  PointSet p = ball(50, 0.3, {0.1, -0.2, 0.05}, 3);
+  const double zc[3] = {0.1, -0.2, 0.05}, zp[3] = {-0.3, 0.4, 0.2};
+  g::Coefficients<5> Mc{}, Mp{}, shifted{};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    g::add_particle_to_multipole<5>(Mc, p.m[i], p.x[i] - zc[0], p.y[i] - zc[1], p.z[i] - zc[2]);
+    g::add_particle_to_multipole<5>(Mp, p.m[i], p.x[i] - zp[0], p.y[i] - zp[1], p.z[i] - zp[2]);
+  }
+  g::add_shifted_multipole<5>(shifted, Mc, zc[0] - zp[0], zc[1] - zp[1], zc[2] - zp[2]);
+  for (std::size_t k = 0; k < Mp.size(); ++k)
+    EXPECT_NEAR(shifted[k], Mp[k], 1e-12 * (1 + std::abs(Mp[k]))) << k;
+  // L2L: a shifted local expansion evaluates to the same polynomial.
+  g::Coefficients<5> L{}, Lc{};
+  for (std::size_t k = 0; k < L.size(); ++k) L[k] = std::sin(1.0 + static_cast<double>(k));
+  const double s[3] = {0.2, -0.1, 0.15};
+  g::add_shifted_local<5>(Lc, L, s[0], s[1], s[2]);
+  const double y[3] = {0.05, 0.07, -0.03};
+  const auto f1 = g::evaluate_local<5>(L, s[0] + y[0], s[1] + y[1], s[2] + y[2]);
+  const auto f2 = g::evaluate_local<5>(Lc, y[0], y[1], y[2]);
+  EXPECT_NEAR(f1.potential, f2.potential, 1e-13);
+  EXPECT_NEAR(f1.ax, f2.ax, 1e-13);
+  EXPECT_NEAR(f1.ay, f2.ay, 1e-13);
+  EXPECT_NEAR(f1.az, f2.az, 1e-13);
+}
+
+namespace {
+// The force error of one M2L (+ L2P) between two balls of radius 0.5 at distance D, order P.
+template <int P>
+double m2l_error(double D) {
+  PointSet src = ball(200, 0.5, {0, 0, 0}, 11);
+  PointSet tgt = ball(50, 0.5, {D, 0.3 * D, -0.2 * D}, 12);
+  auto com = [](const PointSet& p) {
+    std::array<double, 3> c{0, 0, 0};
+    double m = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      c[0] += p.m[i] * p.x[i];
+      c[1] += p.m[i] * p.y[i];
+      c[2] += p.m[i] * p.z[i];
+      m += p.m[i];
+    }
+    return std::array<double, 3>{c[0] / m, c[1] / m, c[2] / m};
+  };
+  const auto zA = com(src), zB = com(tgt);
+  g::Coefficients<P> M{}, L{};
+  for (std::size_t j = 0; j < src.size(); ++j)
+    g::add_particle_to_multipole<P>(M, src.m[j], src.x[j] - zA[0], src.y[j] - zA[1],
+                                    src.z[j] - zA[2]);
+  g::add_multipole_to_local<P>(L, M, zB[0] - zA[0], zB[1] - zA[1], zB[2] - zA[2]);
+  double worst = 0;
+  for (std::size_t i = 0; i < tgt.size(); ++i) {
+    double ax = 0, ay = 0, az = 0;
+    for (std::size_t j = 0; j < src.size(); ++j) {
+      const double dx = tgt.x[i] - src.x[j], dy = tgt.y[i] - src.y[j], dz = tgt.z[i] - src.z[j];
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      const double f = src.m[j] / (r2 * std::sqrt(r2));
+      ax -= f * dx;
+      ay -= f * dy;
+      az -= f * dz;
+    }
+    const auto e = g::evaluate_local<P>(L, tgt.x[i] - zB[0], tgt.y[i] - zB[1], tgt.z[i] - zB[2]);
+    const double ex = e.ax - ax, ey = e.ay - ay, ez = e.az - az;
+    worst = std::max(worst, std::sqrt((ex * ex + ey * ey + ez * ez) / (ax * ax + ay * ay + az * az)));
+  }
+  return worst;
+}
+}  // namespace
+
+TEST(MultipoleAlgebra, ForceErrorFallsWithOrder) {
+  // theta = (r_A + r_B) / |R0| is about 0.31 here. Measured worst relative errors
+  // (2026-12-13): order 1: 2.9e-1, 2: 5.9e-2, 3: 1.1e-2, 4: 1.8e-3, 5: 4.2e-4, 6: 9.1e-5, i.e.
+  // about 0.2 theta^P.
+  const double D = 3.0;
+  const double e[6] = {m2l_error<1>(D), m2l_error<2>(D), m2l_error<3>(D),
+                       m2l_error<4>(D), m2l_error<5>(D), m2l_error<6>(D)};
+  for (int p = 1; p < 6; ++p) EXPECT_LT(e[p], 0.5 * e[p - 1]) << "order " << p + 1;
+  EXPECT_LT(e[3], 2.5e-3);
+  EXPECT_LT(e[5], 1.5e-4);
+}
+
+TEST(SoftenedGravity, KernelIsContinuousConsistentAndNewtonianOutside) {
+  const double H = 1.0;
+  auto phi = [&](double r) { return g::softened_pair_field(r * r, H).potential_per_Gm; };
+  auto force = [&](double r) { return g::softened_pair_field(r * r, H).force_factor * r; };
+  // Plummer-equivalent: phi(0) = -1/eps with H = 2.8 eps.
+  EXPECT_NEAR(g::softened_pair_field(0.0, 2.8).potential_per_Gm, -1.0, 1e-14);
+  for (double u : {0.5, 1.0}) {
+    EXPECT_NEAR(phi(u - 1e-12), phi(u + 1e-12), 1e-10);
+    EXPECT_NEAR(force(u - 1e-12), force(u + 1e-12), 1e-10);
+  }
+  // |a| = dphi/dr everywhere.
+  for (double r = 0.05; r < 1.5; r += 0.05) {
+    const double d = 1e-6;
+    EXPECT_NEAR((phi(r + d) - phi(r - d)) / (2 * d), force(r), 1e-7) << r;
+  }
+  EXPECT_DOUBLE_EQ(phi(1.2), -1.0 / 1.2);
+  EXPECT_DOUBLE_EQ(force(1.2), 1.0 / (1.2 * 1.2));
+  // Unsoftened (H = 0): Newtonian.
+  EXPECT_DOUBLE_EQ(g::softened_pair_field(0.25, 0.0).potential_per_Gm, -2.0);
+}
+
+TEST(ExternalPotentials, AccelerationIsMinusGradientOfPotential) {
+  const std::vector<g::ExternalPotential> potentials = {
+      {g::PointMassPotential{2.0}, {0.1, 0.2, 0.3}},
+      {g::IsothermalPotential{1.5, 0.01}, {0.1, 0.2, 0.3}},
+      {g::HernquistPotential{2.0, 0.7, 0.0004}, {0.1, 0.2, 0.3}},
+      {g::NFWPotential::from(1.0, 3.0, 8.0, 1e-3, 0.02), {0.1, 0.2, 0.3}}};
+  for (std::size_t k = 0; k < potentials.size(); ++k) {
+    const auto& p = potentials[k];
+    const double x = 0.9, y = -0.5, z = 1.4, d = 1e-6;
+    const auto f = p.at(x, y, z);
+    EXPECT_NEAR(-(p.at(x + d, y, z).potential - p.at(x - d, y, z).potential) / (2 * d), f.ax, 1e-7) << k;
+    EXPECT_NEAR(-(p.at(x, y + d, z).potential - p.at(x, y - d, z).potential) / (2 * d), f.ay, 1e-7) << k;
+    EXPECT_NEAR(-(p.at(x, y, z + d).potential - p.at(x, y, z - d).potential) / (2 * d), f.az, 1e-7) << k;
+    EXPECT_GT(p.time_step(x, y, z), 0.0);
+  }
+  // NFW: the enclosed mass at R_200 is M_200, so the circular speed there is sqrt(G M_200 / R_200).
+  const double M200 = 3.0, c = 8.0, rho_c = 1e-3;
+  const auto nfw = g::NFWPotential::from(1.0, M200, c, rho_c, 0.0);
+  const double R200 = std::cbrt(3.0 * M200 / (4.0 * std::numbers::pi * 200.0 * rho_c));
+  const auto f = nfw.at(R200, 0, 0);
+  EXPECT_NEAR(-f.ax * R200 * R200, M200, 1e-12 * M200);
+}
+
+TEST(GravityTree, DirectSummationConservesMomentum) {
+  PointSet p = plummer(2000, 5, 0.02);
+  GravityForceSettings s;
+  s.direct = true;
+  Octree tree;
+  const Field f = tree_field(p, s, tree);
+  const Field ref = direct(p);
+  double px = 0, py = 0, pz = 0, scale = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    px += p.m[i] * f.ax[i];
+    py += p.m[i] * f.ay[i];
+    pz += p.m[i] * f.az[i];
+    scale += p.m[i] * std::abs(f.ax[i]);
+    EXPECT_NEAR(f.ax[i], ref.ax[i], 1e-12 * (1 + std::abs(ref.ax[i])));
+    EXPECT_NEAR(f.pot[i], ref.pot[i], 1e-12 * std::abs(ref.pot[i]));
+  }
+  EXPECT_LT(std::abs(px) + std::abs(py) + std::abs(pz), 1e-13 * scale);
+}
+
+TEST(GravityTree, FmmForcesAgainstDirectSummation) {
+  // 99th percentiles of |a - a_direct| / |a_direct| measured (2026-12-13) on a 5000-particle
+  // Plummer sphere (set 0) and a uniform ball (set 1), leaves of 16; the bounds are those x 1.5:
+  //                       order 2    order 4    order 6
+  //  geometric 0.5, set 0  1.11e-1    1.16e-2    1.43e-3
+  //  geometric 0.5, set 1  3.11e-2    4.81e-3    1.05e-3
+  //  adaptive 1e-3, set 0  3.31e-2    6.08e-3    9.92e-4
+  //  adaptive 1e-3, set 1  3.01e-3    5.70e-4    2.10e-4
+  const double bound[2][2][3] = {{{1.11e-1, 1.16e-2, 1.43e-3}, {3.31e-2, 6.08e-3, 9.92e-4}},
+                                 {{3.11e-2, 4.81e-3, 1.05e-3}, {3.01e-3, 5.70e-4, 2.10e-4}}};
+  for (int set = 0; set < 2; ++set) {
+    PointSet p = set == 0 ? plummer(5000, 9, 0.01) : ball(5000, 1.0, {0, 0, 0}, 9);
+    GravityForceSettings s;
+    s.direct = true;
+    Octree tree;
+    const Field exact = tree_field(p, s, tree);  // p is now in tree order
+    std::vector<double> norm(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i)
+      norm[i] = std::sqrt(exact.ax[i] * exact.ax[i] + exact.ay[i] * exact.ay[i] +
+                          exact.az[i] * exact.az[i]);
+    int k = 0;
+    for (int order : {2, 4, 6}) {
+      for (int adaptive = 0; adaptive < 2; ++adaptive) {
+        GravityForceSettings f;
+        f.order = order;
+        f.mac = adaptive ? MultipoleAcceptance::adaptive : MultipoleAcceptance::geometric;
+        f.theta_cr = adaptive ? 0.7 : 0.5;
+        f.epsilon_fmm = 1e-3;
+        PointSet q = p;  // in tree order already: the rebuild keeps the order
+        Octree t2;
+        const Field r = tree_field(q, f, t2, {}, adaptive ? std::span<const double>(norm)
+                                                         : std::span<const double>());
+        const auto e = relative_errors(r, exact);
+        EXPECT_LT(percentile(e, 0.99), 1.5 * bound[set][adaptive][k])
+            << "set " << set << (adaptive ? " adaptive" : " geometric") << " order " << order;
+        // The expansion converges: errors fall with the order.
+        EXPECT_LT(percentile(e, 0.5), 0.3 * std::pow(10.0, -order / 2.0)) << order;
+      }
+      ++k;
+    }
+  }
+}
+
+TEST(GravityTree, ActiveSubsetAndThreadCountDoNotChangeResults) {
+  PointSet p = plummer(4000, 21, 0.01);
+  GravityForceSettings s;
+  s.mac = MultipoleAcceptance::geometric;
+  s.theta_cr = 0.6;
+  Octree tree;
+  Field all(0);
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    all = tree_field(p, s, tree);
+  }
+  std::vector<std::uint8_t> active(p.size(), 0);
+  for (std::size_t i = 0; i < p.size(); i += 7) active[i] = 1;
+  PointSet q = p;
+  Octree t2;
+  Field some(0);
+  {
+    tbb::global_control two(tbb::global_control::max_allowed_parallelism, 2);
+    some = tree_field(q, s, t2, active);
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!active[i]) continue;
+    EXPECT_EQ(all.ax[i], some.ax[i]) << i;
+    EXPECT_EQ(all.pot[i], some.pot[i]) << i;
+  }
+  PointSet r = p;
+  Octree t3;
+  Field again(0);
+  {
+    tbb::global_control two(tbb::global_control::max_allowed_parallelism, 2);
+    again = tree_field(r, s, t3);
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    EXPECT_EQ(all.ax[i], again.ax[i]);
+    EXPECT_EQ(all.ay[i], again.ay[i]);
+    EXPECT_EQ(all.az[i], again.az[i]);
+    EXPECT_EQ(all.pot[i], again.pot[i]);
+  }
+}
+

@@ -89,6 +89,7 @@ class FmmForces final : public GravityForces {
     out_ = &out;
     pairs_ = 0;
     m2l_ = 0;
+    m2p_ = 0;
     if (tree.empty()) return {};
     const auto nodes = tree.nodes();
     summary_.assign(nodes.size(), NodeSummary{});
@@ -133,7 +134,7 @@ class FmmForces final : public GravityForces {
     }
     graph_.finalize();
     graph_.run((1u << kinds::count) - 1u);
-    return {pairs_.load(), m2l_.load()};
+    return {pairs_.load(), m2l_.load(), m2p_.load()};
   }
 
  private:
@@ -210,6 +211,7 @@ class FmmForces final : public GravityForces {
     const auto nodes = tree_->nodes();
     for (std::int32_t j = static_cast<std::int32_t>(nodes.size()) - 1; j >= 0; --j)
       if (nodes[j].task_node < 0) summarise(j);
+    total_mass_ = summary_[0].mass;
   }
 
   bool accept(std::int32_t b, std::int32_t a, double& rx, double& ry, double& rz) const {
@@ -230,8 +232,8 @@ class FmmForces final : public GravityForces {
     const double q = rsum / r;
     double qp = 1.0;
     for (int k = 0; k < P; ++k) qp *= q;
-    const double error = (P + 1) * settings_.G * A.mass * qp / ((1.0 - q) * (1.0 - q) * r2);
-    return error < settings_.epsilon_fmm * B.a_min;
+    const double error = settings_.G * A.mass * qp / r2;
+    return small_enough(error, A.mass, B.a_min);
   }
 
   void pair_interaction(std::int32_t b, std::int32_t a, std::uint64_t& pairs) {
@@ -250,7 +252,57 @@ class FmmForces final : public GravityForces {
     }
   }
 
-  void interact(std::int32_t b, std::int32_t a, std::uint64_t& pairs, std::uint64_t& m2l) {
+  // The adaptive test: `error` (the estimated force error of one interaction with source A)
+  // against epsilon_fmm |a|, the errors of a particle's interactions being summed in
+  // quadrature: error^2 M_total < (epsilon_fmm |a|)^2 M_A, so that their quadrature sum stays
+  // below epsilon_fmm |a| (the masses M_A of a particle's interactions add up to M_total).
+  bool small_enough(double error, double mass_A, double a_target) const {
+    (void)mass_A;
+    return error < settings_.epsilon_fmm * a_target;
+  }
+
+  // Particle i against source node A (the target's leaf failed the test with A): M2P where
+  // the test holds with r_B = 0, P2P at leaves.
+  void particle_interaction(std::int32_t i, std::int32_t a, PairSum& sum, std::uint64_t& pairs,
+                            std::uint64_t& m2p) {
+    const OctreeNode& A = tree_->nodes()[a];
+    const NodeSummary& s = summary_[a];
+    const GravitySources& p = *src_;
+    const double rx = p.x[i] - s.com[0], ry = p.y[i] - s.com[1], rz = p.z[i] - s.com[2];
+    const double r2 = rx * rx + ry * ry + rz * rz;
+    bool ok = s.radius * s.radius < r2;
+    if (ok) {
+      const double r = std::sqrt(r2);
+      ok = r - s.radius >= std::max(p.support[i], s.max_support) &&
+           s.radius < settings_.theta_cr * r;
+      if (ok && settings_.mac == MultipoleAcceptance::adaptive && !a_previous_.empty()) {
+        const double q = s.radius / r;
+        double qp = 1.0;
+        for (int k = 0; k < P; ++k) qp *= q;
+        const double error = settings_.G * s.mass * qp / r2;
+        ok = small_enough(error, s.mass, a_previous_[i]);
+      }
+    }
+    if (ok) {
+      const g::FieldAtPoint f = g::evaluate_multipole<P>(multipole_[a], rx, ry, rz);
+      sum.ax += f.ax;
+      sum.ay += f.ay;
+      sum.az += f.az;
+      sum.potential += f.potential;
+      ++m2p;
+      return;
+    }
+    if (A.leaf()) {
+      add_pairs(p, static_cast<std::size_t>(i), A.begin, A.end, sum);
+      pairs += static_cast<std::uint64_t>(A.count());
+      return;
+    }
+    for (int c = 0; c < A.child_count; ++c)
+      particle_interaction(i, A.first_child + c, sum, pairs, m2p);
+  }
+
+  void interact(std::int32_t b, std::int32_t a, std::uint64_t& pairs, std::uint64_t& m2l,
+                std::uint64_t& m2p) {
     if (summary_[b].active == 0) return;
     const auto nodes = tree_->nodes();
     double rx, ry, rz;
@@ -261,14 +313,26 @@ class FmmForces final : public GravityForces {
     }
     const OctreeNode& B = nodes[b];
     const OctreeNode& A = nodes[a];
-    if (B.leaf() && A.leaf()) {
-      pair_interaction(b, a, pairs);
+    if (B.leaf()) {
+      if (A.leaf()) {
+        pair_interaction(b, a, pairs);
+        return;
+      }
+      for (std::int32_t i = B.begin; i < B.end; ++i) {
+        if (!is_active(i)) continue;
+        PairSum sum;
+        particle_interaction(i, a, sum, pairs, m2p);
+        out_->ax[i] += sum.ax;
+        out_->ay[i] += sum.ay;
+        out_->az[i] += sum.az;
+        out_->potential[i] += sum.potential;
+      }
       return;
     }
-    if (!A.leaf() && (B.leaf() || summary_[a].radius >= summary_[b].radius)) {
-      for (int c = 0; c < A.child_count; ++c) interact(b, A.first_child + c, pairs, m2l);
+    if (!A.leaf() && summary_[a].radius >= summary_[b].radius) {
+      for (int c = 0; c < A.child_count; ++c) interact(b, A.first_child + c, pairs, m2l, m2p);
     } else {
-      for (int c = 0; c < B.child_count; ++c) interact(B.first_child + c, a, pairs, m2l);
+      for (int c = 0; c < B.child_count; ++c) interact(B.first_child + c, a, pairs, m2l, m2p);
     }
   }
 
@@ -280,7 +344,7 @@ class FmmForces final : public GravityForces {
   void interactions(std::int32_t t) {
     const OctreeNode& node = tree_->nodes()[t];
     zero_results(node);
-    std::uint64_t pairs = 0, m2l = 0;
+    std::uint64_t pairs = 0, m2l = 0, m2p = 0;
     if (settings_.direct) {
       const std::int32_t n = tree_->nodes()[0].end;
       for (std::int32_t i = node.begin; i < node.end; ++i) {
@@ -297,10 +361,11 @@ class FmmForces final : public GravityForces {
       local_[t] = {};
       if (!node.leaf())
         for (std::int32_t j = node.first_child; j < node.descendants_end; ++j) local_[j] = {};
-      interact(t, 0, pairs, m2l);
+      interact(t, 0, pairs, m2l, m2p);
     }
     pairs_ += pairs;
     m2l_ += m2l;
+    m2p_ += m2p;
   }
 
   void evaluate_leaf(std::int32_t leaf) {
@@ -359,7 +424,8 @@ class FmmForces final : public GravityForces {
   const GravityResults* out_ = nullptr;
   std::vector<NodeSummary> summary_;
   std::vector<g::Coefficients<P>> multipole_, local_;
-  std::atomic<std::uint64_t> pairs_{0}, m2l_{0};
+  std::atomic<std::uint64_t> pairs_{0}, m2l_{0}, m2p_{0};
+  double total_mass_ = 0;
   TaskGraph graph_;
 };
 

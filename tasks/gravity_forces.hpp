@@ -38,6 +38,7 @@ struct GravityResults {
 struct GravityWorkCounts {
   std::uint64_t particle_pairs = 0;     // P2P (or direct) pair evaluations
   std::uint64_t multipole_to_local = 0; // M2L interactions
+  std::uint64_t multipole_to_particle = 0; // M2P interactions
 };
 
 class GravityForces {

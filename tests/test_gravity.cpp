@@ -388,3 +388,161 @@ TEST(GravityTree, ActiveSubsetAndThreadCountDoNotChangeResults) {
   }
 }
 
+
+namespace {
+
+// A Plummer sphere in equilibrium (G = M = a = 1; Aarseth, Henon & Wielen 1974), as dark
+// matter, truncated at 10 a.
+ParticleStore plummer_store(std::size_t n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0), u11(-1.0, 1.0);
+  ParticleStore s;
+  auto& p = s.dark_matter;
+  auto direction = [&](double r, double& x, double& y, double& z) {
+    const double c = u11(rng), phi = 2 * std::numbers::pi * u01(rng), sn = std::sqrt(1 - c * c);
+    x = r * sn * std::cos(phi);
+    y = r * sn * std::sin(phi);
+    z = r * c;
+  };
+  while (p.size() < n) {
+    const double X = u01(rng);
+    if (X <= 0) continue;
+    const double r = 1.0 / std::sqrt(std::pow(X, -2.0 / 3.0) - 1.0);
+    if (r > 10.0) continue;
+    double q = 0;
+    for (;;) {  // q = v / v_escape from g(q) = q^2 (1 - q^2)^3.5 by rejection
+      const double a = u01(rng), b = 0.1 * u01(rng);
+      if (b < a * a * std::pow(1 - a * a, 3.5)) {
+        q = a;
+        break;
+      }
+    }
+    const double v = q * std::sqrt(2.0) * std::pow(1 + r * r, -0.25);
+    double x, y, z, vx, vy, vz;
+    direction(r, x, y, z);
+    direction(v, vx, vy, vz);
+    p.x.push_back(x);
+    p.y.push_back(y);
+    p.z.push_back(z);
+    p.vx.push_back(vx);
+    p.vy.push_back(vy);
+    p.vz.push_back(vz);
+    p.mass.push_back(1.0 / static_cast<double>(n));
+    p.id.push_back(p.id.size() + 1);
+  }
+  return s;
+}
+
+GravitySolverSettings plummer_settings(double t_end) {
+  GravitySolverSettings s;
+  s.forces.G = 1.0;
+  s.softening_dark_matter = 0.02;
+  s.eta = 0.025;
+  s.tree = {16, 200};
+  s.time.timeline = Timeline(0.0, t_end);
+  s.time.dt_min = 1e-9;
+  s.time.dt_max = 0.05;
+  return s;
+}
+
+struct RunResult {
+  ParticleStore state;
+  double energy_begin = 0, energy_end = 0;
+  std::uint64_t updates = 0, steps = 0;
+};
+
+RunResult run_gravity(const ParticleStore& ics, const GravitySolverSettings& s) {
+  auto solver = make_gravity_solver(ics, s);
+  RunResult r;
+  r.state = ics;
+  auto energy = [&](double t) {
+    GravityOutputFields f;
+    solver->predict(t, r.state, &f);
+    return conserved_quantities(r.state).kinetic_energy + f.potential_energy;
+  };
+  solver->initialise();
+  r.energy_begin = energy(s.time.timeline.time_begin());
+  for (;;) {
+    const IntegerTime end = solver->next_end();
+    solver->step(static_cast<std::int64_t>(++r.steps));
+    r.updates += solver->last_step().active;
+    if (end >= max_integer_time) break;
+  }
+  r.energy_end = energy(s.time.timeline.time_end());
+  return r;
+}
+
+}  // namespace
+
+TEST(GravitySolver, PlummerSphereConservesEnergyWithIndividualSteps) {
+  // 2000 particles, eps = 0.02, eta = 0.025, dt_max 0.05, to t = 4 (about 3 crossing times of
+  // the half-mass radius). Measured (2026-12-13): relative energy change -1.05e-4 in 165 steps
+  // with 77.6 % of N x steps updated; the bound is 2e-4.
+  const ParticleStore ics = plummer_store(2000, 3);
+  const auto s = plummer_settings(4.0);
+  const RunResult r = run_gravity(ics, s);
+  const double change = (r.energy_end - r.energy_begin) / std::abs(r.energy_begin);
+  std::printf("Plummer: E %.9f -> %.9f (%.2e), %llu steps, %llu updates (%.1f %% of N x steps)\n",
+              r.energy_begin, r.energy_end, change, static_cast<unsigned long long>(r.steps),
+              static_cast<unsigned long long>(r.updates),
+              100.0 * static_cast<double>(r.updates) / (2000.0 * static_cast<double>(r.steps)));
+  EXPECT_NEAR(r.energy_begin, -3.0 * std::numbers::pi / 64.0, 0.02);  // W/2 for a Plummer sphere
+  EXPECT_LT(std::abs(change), 2e-4);
+  EXPECT_LT(static_cast<double>(r.updates), 0.8 * 2000.0 * static_cast<double>(r.steps));
+}
+
+TEST(GravitySolver, ThreadCountDoesNotChangeTheRun) {
+  const ParticleStore ics = plummer_store(1500, 4);
+  const auto s = plummer_settings(0.5);
+  RunResult one, two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = run_gravity(ics, s);
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    two = run_gravity(ics, s);
+  }
+  const auto& a = one.state.dark_matter;
+  const auto& b = two.state.dark_matter;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.x[i], b.x[i]) << i;
+    ASSERT_EQ(a.vz[i], b.vz[i]) << i;
+  }
+  EXPECT_EQ(one.energy_end, two.energy_end);
+}
+
+TEST(GravitySolver, KeplerOrbitInAPointMassPotential) {
+  // A test particle on an orbit of eccentricity 0.5 and semi-major axis 1 about G M = 1: period
+  // 2 pi. Over 5 periods with timestep_mult 0.01 the energy and angular momentum are
+  // conserved and the particle returns to its pericentre. Measured (2026-12-13): dE/E -1.4e-6,
+  // dL/L -7e-15, back at (0.50000, -0.00242) after 4744 steps.
+  ParticleStore ics;
+  auto& p = ics.dark_matter;
+  const double e = 0.5, a = 1.0, rp = a * (1 - e), vp = std::sqrt((1 + e) / (a * (1 - e)));
+  p.x = {rp}; p.y = {0}; p.z = {0};
+  p.vx = {0}; p.vy = {vp}; p.vz = {0};
+  p.mass = {1e-10};
+  p.id = {1};
+  GravitySolverSettings s;
+  s.self_gravity = false;
+  s.external.model = g::PointMassPotential{1.0};
+  s.external.timestep_mult = 0.01;
+  const double T = 2 * std::numbers::pi * std::pow(a, 1.5);
+  s.time.timeline = Timeline(0.0, 5 * T);
+  s.time.dt_min = 1e-9;
+  s.time.dt_max = 0.1;
+  const RunResult r = run_gravity(ics, s);
+  const double E0 = 0.5 * vp * vp - 1.0 / rp;
+  const auto& q = r.state.dark_matter;
+  const double rr = std::sqrt(q.x[0] * q.x[0] + q.y[0] * q.y[0] + q.z[0] * q.z[0]);
+  const double E1 = 0.5 * (q.vx[0] * q.vx[0] + q.vy[0] * q.vy[0] + q.vz[0] * q.vz[0]) - 1.0 / rr;
+  const double L0 = rp * vp, L1 = q.x[0] * q.vy[0] - q.y[0] * q.vx[0];
+  std::printf("Kepler: dE/E %.2e, dL/L %.2e, position after 5 periods (%.5f, %.5f), %llu steps\n",
+              (E1 - E0) / std::abs(E0), (L1 - L0) / L0, q.x[0], q.y[0],
+              static_cast<unsigned long long>(r.steps));
+  EXPECT_LT(std::abs(E1 - E0) / std::abs(E0), 5e-6);
+  EXPECT_LT(std::abs(L1 - L0) / L0, 1e-12);  // a central force: leapfrog conserves L exactly
+  EXPECT_NEAR(q.x[0], rp, 1e-3);
+  EXPECT_NEAR(q.y[0], 0.0, 0.01);
+}

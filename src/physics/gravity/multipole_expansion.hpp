@@ -55,6 +55,22 @@ struct MultiIndices {
     return before + offset + (rest - ny);
   }
   static constexpr int order_of(int i) { return list[i][0] + list[i][1] + list[i][2]; }
+
+  // Index of n - e_d (minus[i][d]) and n - 2 e_d (minus2[i][d]), -1 where a component would be
+  // negative; plus[i][d]: index of n + e_d in MultiIndices<P + 1>. Tables, so that the inner
+  // loops do no index arithmetic.
+  static constexpr auto make_shifted(int delta) {
+    std::array<std::array<int, 3>, count> t{};
+    for (int i = 0; i < count; ++i)
+      for (int d = 0; d < 3; ++d) {
+        auto n = list[i];
+        n[d] -= delta;
+        t[i][d] = n[d] < 0 ? -1 : at(n[0], n[1], n[2]);
+      }
+    return t;
+  }
+  static constexpr std::array<std::array<int, 3>, count> minus = make_shifted(1);
+  static constexpr std::array<std::array<int, 3>, count> minus2 = make_shifted(2);
 };
 
 namespace detail {
@@ -184,20 +200,12 @@ inline Coefficients<P> inverse_distance_taylor(double rx, double ry, double rz) 
   a[0] = std::sqrt(inv_r2);
   const double R[3] = {rx, ry, rz};
   for (int i = 1; i < MI::count; ++i) {
-    const auto n = MI::list[i];
-    const int order = n[0] + n[1] + n[2];
+    const int order = MI::order_of(i);
     double first = 0.0, second = 0.0;
     for (int d = 0; d < 3; ++d) {
-      if (n[d] >= 1) {
-        auto m = n;
-        --m[d];
-        first += R[d] * a[MI::at(m[0], m[1], m[2])];
-      }
-      if (n[d] >= 2) {
-        auto m = n;
-        m[d] -= 2;
-        second += a[MI::at(m[0], m[1], m[2])];
-      }
+      const int m1 = MI::minus[i][d], m2 = MI::minus2[i][d];
+      if (m1 >= 0) first += R[d] * a[m1];
+      if (m2 >= 0) second += a[m2];
     }
     a[i] = -((2 * order - 1) * first + (order - 1) * second) * inv_r2 / order;
   }
@@ -255,9 +263,40 @@ inline FieldAtPoint evaluate_local(const Coefficients<P>& L, double yx, double y
   for (int i = 0; i < MI::count; ++i) {
     const auto& k = MI::list[i];
     f.potential -= L[i] * y[i];
-    if (k[0] >= 1) f.ax += k[0] * L[i] * y[MI::at(k[0] - 1, k[1], k[2])];
-    if (k[1] >= 1) f.ay += k[1] * L[i] * y[MI::at(k[0], k[1] - 1, k[2])];
-    if (k[2] >= 1) f.az += k[2] * L[i] * y[MI::at(k[0], k[1], k[2] - 1)];
+    const auto& m = MI::minus[i];
+    if (m[0] >= 0) f.ax += k[0] * L[i] * y[m[0]];
+    if (m[1] >= 0) f.ay += k[1] * L[i] * y[m[1]];
+    if (m[2] >= 0) f.az += k[2] * L[i] * y[m[2]];
+  }
+  return f;
+}
+
+// M2P: potential and acceleration (per unit G) at R = x - z_A from source moments M about
+// z_A, without a local expansion: phi = -G sum_n (-1)^|n| M_n a_n(R) and, since
+// d a_n / dR_i = (n_i + 1) a_{n + e_i}, a_i = G sum_n (-1)^|n| M_n (n_i + 1) a_{n + e_i}(R).
+template <int P>
+inline FieldAtPoint evaluate_multipole(const Coefficients<P>& M, double rx, double ry,
+                                       double rz) {
+  using MI = MultiIndices<P>;
+  using MJ = MultiIndices<P + 1>;
+  const Coefficients<P + 1> a = inverse_distance_taylor<P + 1>(rx, ry, rz);
+  // MultiIndices<P> lists the first entries of MultiIndices<P + 1> in the same order, so n
+  // has the same index in both; n + e_d is found as the entry whose minus[d] is n.
+  static constexpr auto plus = [] {
+    std::array<std::array<int, 3>, MI::count> t{};
+    for (int j = 0; j < MJ::count; ++j)
+      for (int d = 0; d < 3; ++d)
+        if (MJ::minus[j][d] >= 0 && MJ::minus[j][d] < MI::count) t[MJ::minus[j][d]][d] = j;
+    return t;
+  }();
+  FieldAtPoint f;
+  for (int i = 0; i < MI::count; ++i) {
+    const auto& n = MI::list[i];
+    const double m = MI::order_of(i) % 2 ? -M[i] : M[i];
+    f.potential -= m * a[i];
+    f.ax += m * (n[0] + 1) * a[plus[i][0]];
+    f.ay += m * (n[1] + 1) * a[plus[i][1]];
+    f.az += m * (n[2] + 1) * a[plus[i][2]];
   }
   return f;
 }

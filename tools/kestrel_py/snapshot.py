@@ -23,6 +23,19 @@ GAS_FIELDS = {
     "SmoothingLengths": "smoothing_lengths",
     "ParticleIDs": "ids",
     "Entropies": "entropies",
+    "Potentials": "potentials",
+    "Accelerations": "accelerations",
+}
+
+# The datasets read for the other particle types (PartType1 dark matter, PartType4 stars).
+COLLISIONLESS_FIELDS = {
+    "Coordinates": "coordinates",
+    "Velocities": "velocities",
+    "Masses": "masses",
+    "ParticleIDs": "ids",
+    "Potentials": "potentials",
+    "Accelerations": "accelerations",
+    "Softenings": "softenings",
 }
 
 
@@ -43,6 +56,10 @@ class Snapshot:
     smoothing_lengths: np.ndarray = None
     ids: np.ndarray = None
     entropies: np.ndarray = None
+    potentials: np.ndarray = None     # specific potential (with gravity on)
+    accelerations: np.ndarray = None  # (N, 3), with gravity on
+    softenings: np.ndarray = None
+    part_type: int = 0                # the PartType<t> group the particle arrays come from
     attributes: dict = field(default_factory=dict)  # all Header attributes
 
     @property
@@ -68,15 +85,20 @@ class Snapshot:
         for n in names:
             if getattr(self, n) is None:
                 inverse = {v: k for k, v in GAS_FIELDS.items()}
-                raise KeyError(f"{self.filename}: PartType0/{inverse.get(n, n)} is missing")
+                inverse.update({v: k for k, v in COLLISIONLESS_FIELDS.items()})
+                raise KeyError(f"{self.filename}: PartType{self.part_type}/{inverse.get(n, n)} "
+                               "is missing")
 
 
 def _scalar(v):
     return np.ravel(np.asarray(v))[0].item()
 
 
-def read_snapshot(filename):
-    """Read the header and the gas particles (PartType0) of a snapshot."""
+def read_snapshot(filename, part_type=0):
+    """Read the header and the particles of one type of a snapshot: the gas (PartType0, the
+    default) or, with part_type=1 or 4, the dark matter or stars (Coordinates, Velocities,
+    Masses, ParticleIDs and, when present, Potentials, Accelerations, Softenings).  A type the
+    file does not have gives a Snapshot with count 0."""
     with h5py.File(filename, "r") as f:
         hd = f["Header"]
         attrs = {k: hd.attrs[k] for k in hd.attrs}
@@ -84,7 +106,8 @@ def read_snapshot(filename):
                               (3,)).copy()
         dimension = int(_scalar(attrs.get("Dimension", 3)))
         snap = Snapshot(filename=str(filename), time=float(_scalar(attrs.get("Time", 0.0))),
-                        box_size=box, dimension=dimension, attributes=attrs)
+                        box_size=box, dimension=dimension, attributes=attrs,
+                        part_type=int(part_type))
         if "HydroScheme" in f and "Adiabatic index" in f["HydroScheme"].attrs:
             snap.gamma = float(_scalar(f["HydroScheme"].attrs["Adiabatic index"]))
         if "Parameters" in f and "InitialConditions:periodic" in f["Parameters"].attrs:
@@ -96,12 +119,35 @@ def read_snapshot(filename):
                 snap.periodic = True
             elif text in ("0", "false", "no", "off"):
                 snap.periodic = False
-        if "PartType0" in f:
-            g = f["PartType0"]
-            for dataset, name in GAS_FIELDS.items():
+        group = f"PartType{int(part_type)}"
+        fields = GAS_FIELDS if int(part_type) == 0 else COLLISIONLESS_FIELDS
+        if group in f:
+            g = f[group]
+            for dataset, name in fields.items():
                 if dataset in g:
                     setattr(snap, name, np.asarray(g[dataset][...]))
     return snap
+
+
+def snapshot_time(filename):
+    """Header/Time of a snapshot (without reading any particles)."""
+    with h5py.File(filename, "r") as f:
+        return float(_scalar(f["Header"].attrs.get("Time", 0.0)))
+
+
+def snapshot_parameters(filename):
+    """The run's parameters stored in a snapshot's Parameters group, as a dict
+    'Section:key' -> str (empty when the file has none)."""
+    out = {}
+    with h5py.File(filename, "r") as f:
+        if "Parameters" in f:
+            for k, v in f["Parameters"].attrs.items():
+                if isinstance(v, np.ndarray):
+                    v = v.ravel()[0] if v.size else ""
+                if isinstance(v, (bytes, np.bytes_)):
+                    v = v.decode()
+                out[k] = str(v)
+    return out
 
 
 def snapshot_files(directory, basename):

@@ -20,10 +20,10 @@
 //  - geometric: r_A + r_B < theta_cr R;
 //  - adaptive (after Dehnen 2014, sec. 2.3; SWIFT's epsilon_fmm): in addition to the geometric
 //    test (kept as a safety: near theta = 1 the series converges too slowly for any estimate),
-//    the estimated force error of the truncated expansion,
-//    (P + 1) G M_A theta^P / ((1 - theta)^2 R^2) with theta = (r_A + r_B) / R (the size of the
-//    Taylor remainder of order P), is below epsilon_fmm times the smallest |a| (from the
-//    previous step) of B's active particles.
+//    the estimated force error of the truncated expansion, G M_A theta^P / ((1 - theta) R^2)
+//    with theta = (r_A + r_B) / R (the tail of a series of ratio theta from order P on), is
+//    below epsilon_fmm times the smallest |a| (from the previous step) of B's active
+//    particles. For M2P the same with r_B = 0 and the particle's own |a|.
 #include "tasks/gravity_forces.hpp"
 
 #include <algorithm>
@@ -227,12 +227,12 @@ class FmmForces final : public GravityForces {
     if (r - rsum < std::max(A.max_support, B.max_support)) return false;
     if (!(rsum < settings_.theta_cr * r)) return false;
     if (settings_.mac == MultipoleAcceptance::geometric || a_previous_.empty()) return true;
-    // Bound on the force error of the truncated expansion (the Taylor remainder of order P
-    // for displacements up to r_A + r_B): (P + 1) G M_A theta^P / ((1 - theta)^2 R^2).
+    // Estimated force error of the truncated expansion: the tail of a series with ratio theta
+    // from order P on, G M_A theta^P / ((1 - theta) R^2).
     const double q = rsum / r;
     double qp = 1.0;
     for (int k = 0; k < P; ++k) qp *= q;
-    const double error = settings_.G * A.mass * qp / r2;
+    const double error = settings_.G * A.mass * qp / ((1.0 - q) * r2);
     return small_enough(error, A.mass, B.a_min);
   }
 
@@ -279,7 +279,7 @@ class FmmForces final : public GravityForces {
         const double q = s.radius / r;
         double qp = 1.0;
         for (int k = 0; k < P; ++k) qp *= q;
-        const double error = settings_.G * s.mass * qp / r2;
+        const double error = settings_.G * s.mass * qp / ((1.0 - q) * r2);
         ok = small_enough(error, s.mass, a_previous_[i]);
       }
     }

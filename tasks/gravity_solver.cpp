@@ -5,7 +5,8 @@
 // step dt = min(sqrt(2 eta eps / |a_self|), external criterion, dt_max) rounded down to a
 // power-of-two bin allowed at t, and v += a(t) dt_new / 2 (the first half kick). Between
 // kicks positions drift with the half-kicked velocity, which makes the scheme the symplectic
-// leapfrog for a global step; outputs predict v(t) = v + a (t - t_mid).
+// leapfrog for a global step; outputs predict v(t) = v + a (t - t_mid), corrected to second
+// order with the acceleration at t when the output computes it (snapshots, statistics).
 #include "tasks/gravity_solver.hpp"
 
 #include <tbb/blocked_range.h>
@@ -81,6 +82,7 @@ class GravitySolverImpl final : public GravitySolver {
       }
     }
     if (s.self_gravity) forces_ = make_gravity_forces(s.forces);
+    gas_count_ = store.gas.size();
     active_.assign(n, 1);
     rebuild();
   }
@@ -108,9 +110,11 @@ class GravitySolverImpl final : public GravitySolver {
     return d;
   }
 
-  void initialise() override {
+  void initialise(const HydroGas* gas) override {
     std::fill(active_.begin(), active_.end(), 1);
     ti_now_ = 0;
+    gas_ = gas;
+    if (gas) take_gas_positions(*gas, true);
     if (settings_.self_gravity) {
       // The adaptive criterion needs |a|: a first pass with the geometric one gives it.
       if (settings_.forces.mac == MultipoleAcceptance::adaptive && !settings_.forces.direct) {
@@ -119,38 +123,53 @@ class GravitySolverImpl final : public GravitySolver {
       }
     }
     advance_active(true);
+    gas_ = nullptr;
   }
 
   IntegerTime next_end() const override { return next_end_; }
   const StepStatistics& last_step() const override { return last_; }
   std::int64_t rebuild_count() const override { return rebuilds_; }
 
-  void step(std::int64_t step) override {
+  void step(std::int64_t step) override { step_to(step, next_end_, nullptr); }
+
+  void step_to(std::int64_t step, IntegerTime ti_next, const HydroGas* gas) override {
     step_ = step;
-    const IntegerTime ti_next = next_end_;
+    if (ti_next > next_end_ || ti_next <= ti_now_)
+      throw PhysicsError("step " + std::to_string(step) +
+                         ": the gravity solver was asked to step to a time it cannot reach");
     const double dt = timeline_.physical_time(ti_next) - timeline_.physical_time(ti_now_);
     const std::size_t n = p_.size();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& r) {
       for (std::size_t i = r.begin(); i < r.end(); ++i) {
+        if (is_hydro_gas(i)) continue;
         p_.x[i] += p_.vx[i] * dt;
         p_.y[i] += p_.vy[i] * dt;
         p_.z[i] += p_.vz[i] * dt;
       }
     });
     ti_now_ = ti_next;
+    gas_ = gas;
+    auto mark_active = [&] {
+      for (std::size_t i = 0; i < n; ++i)
+        if (!is_hydro_gas(i)) active_[i] = p_.ti_end[i] == ti_now_;
+      if (gas) take_gas_positions(*gas, false);
+    };
+    mark_active();
     std::size_t count = 0;
-    for (std::size_t i = 0; i < n; ++i) count += (active_[i] = p_.ti_end[i] == ti_now_);
+    for (std::size_t i = 0; i < n; ++i) count += active_[i];
     bool rebuilt = false;
     if (static_cast<double>(count) > settings_.rebuild_frequency * static_cast<double>(n)) {
       rebuild();
       rebuilt = true;
-      for (std::size_t i = 0; i < n; ++i) active_[i] = p_.ti_end[i] == ti_now_;
+      mark_active();
     }
     advance_active(false);
     last_.rebuilt = rebuilt;
+    gas_ = nullptr;
   }
 
-  void predict(double t, ParticleStore& out, GravityOutputFields* fields) const override {
+  void predict(double t, ParticleStore& out, GravityOutputFields* fields,
+               std::span<const std::uint32_t> gas_ic_index) const override {
     const std::size_t n = p_.size();
     const double t_now = timeline_.physical_time(ti_now_);
     const double dt = t - t_now;
@@ -160,9 +179,22 @@ class GravitySolverImpl final : public GravitySolver {
       q.y.resize(n);
       q.z.resize(n);
     }
+    const std::vector<std::uint32_t> gas_position = inverse(gas_ic_index);
+    // The index in `out` of entry i.
+    auto out_index = [&](std::size_t i) -> std::size_t {
+      return is_hydro_gas(i) ? gas_position[p_.index[i]] : p_.index[i];
+    };
     for (std::size_t i = 0; i < n; ++i) {
       KinematicArrays& a = out.kinematics(static_cast<ParticleType>(p_.type[i]));
-      const std::size_t j = p_.index[i];
+      const std::size_t j = out_index(i);
+      if (is_hydro_gas(i)) {
+        if (fields) {
+          q.x[i] = a.x[j];
+          q.y[i] = a.y[j];
+          q.z[i] = a.z[j];
+        }
+        continue;
+      }
       const double t_mid =
           0.5 * (timeline_.physical_time(p_.ti_begin[i]) + timeline_.physical_time(p_.ti_end[i]));
       a.x[j] = p_.x[i] + p_.vx[i] * dt;
@@ -195,7 +227,7 @@ class GravitySolverImpl final : public GravitySolver {
     for (std::size_t i = 0; i < n; ++i) {
       const gravity::ExternalField e = settings_.external.at(q.x[i], q.y[i], q.z[i]);
       GravityFieldsOfType& f = fields->of(static_cast<ParticleType>(p_.type[i]));
-      const std::size_t j = p_.index[i];
+      const std::size_t j = out_index(i);
       f.self_potential[j] = pot[i];
       f.external_potential[j] = e.potential;
       f.potential[j] = pot[i] + e.potential;
@@ -203,11 +235,47 @@ class GravitySolverImpl final : public GravitySolver {
       f.ay[j] = ay[i] + e.ay;
       f.az[j] = az[i] + e.az;
       energy += p_.mass[i] * (0.5 * pot[i] + e.potential);
+      if (!is_hydro_gas(i)) {
+        // With the acceleration at t known, the velocity to second order (trapezoidal rule
+        // from the step's start): v(t) = v + a_b (t - t_mid) + (a_t - a_b) (t - t_b) / 2.
+        KinematicArrays& k = out.kinematics(static_cast<ParticleType>(p_.type[i]));
+        const double since_begin = t - timeline_.physical_time(p_.ti_begin[i]);
+        k.vx[j] += 0.5 * (f.ax[j] - p_.ax[i]) * since_begin;
+        k.vy[j] += 0.5 * (f.ay[j] - p_.ay[i]) * since_begin;
+        k.vz[j] += 0.5 * (f.az[j] - p_.az[i]) * since_begin;
+      }
     }
     fields->potential_energy = energy;
   }
 
  private:
+  bool is_hydro_gas(std::size_t i) const {
+    return settings_.gas_from_hydro && p_.type[i] == static_cast<std::uint8_t>(ParticleType::gas);
+  }
+
+  // position[ic] = the index of the gas particle with initial-conditions index ic.
+  std::vector<std::uint32_t> inverse(std::span<const std::uint32_t> ic_index) const {
+    std::vector<std::uint32_t> position(ic_index.size());
+    for (std::size_t j = 0; j < ic_index.size(); ++j)
+      position[ic_index[j]] = static_cast<std::uint32_t>(j);
+    return position;
+  }
+
+  // The SPH solver's gas positions (and which of them need gravity) into the tree's entries.
+  void take_gas_positions(const HydroGas& gas, bool all_active) {
+    if (gas.ic_index.size() != gas_count_)
+      throw std::logic_error("gravity solver: the SPH solver's gas count changed");
+    gas_position_ = inverse(gas.ic_index);
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (!is_hydro_gas(i)) continue;
+      const std::size_t j = gas_position_[p_.index[i]];
+      p_.x[i] = gas.x[j];
+      p_.y[i] = gas.y[j];
+      p_.z[i] = gas.z[j];
+      active_[i] = all_active || gas.active[j];
+    }
+  }
+
   double self_norm(std::size_t i) const {
     return std::sqrt(p_.self_ax[i] * p_.self_ax[i] + p_.self_ay[i] * p_.self_ay[i] +
                      p_.self_az[i] * p_.self_az[i]);
@@ -263,6 +331,13 @@ class GravitySolverImpl final : public GravitySolver {
                          std::to_string(axi) + ", " + std::to_string(ayi) + ", " +
                          std::to_string(azi) +
                          "); coincident particles without softening?";
+        continue;
+      }
+      if (is_hydro_gas(i)) {  // the SPH solver kicks it, with this acceleration added
+        const std::size_t j = gas_position_[p_.index[i]];
+        gas_->ax[j] = axi;
+        gas_->ay[j] = ayi;
+        gas_->az[j] = azi;
         continue;
       }
       const double dt_old =
@@ -321,7 +396,7 @@ class GravitySolverImpl final : public GravitySolver {
     int min_bin = max_time_bin + 1, max_bin = -1;
     std::uint64_t count = 0;
     for (std::size_t i = 0; i < p_.size(); ++i)
-      if (active_[i]) {
+      if (active_[i] && !is_hydro_gas(i)) {
         ++count;
         min_bin = std::min<int>(min_bin, p_.bin[i]);
         max_bin = std::max<int>(max_bin, p_.bin[i]);
@@ -338,15 +413,20 @@ class GravitySolverImpl final : public GravitySolver {
       if (!e.empty()) throw PhysicsError(e);
     if (settings_.time.global_time_step) {
       int bin = max_time_bin;
-      for (std::size_t i = 0; i < p_.size(); ++i) bin = std::min<int>(bin, p_.bin[i]);
+      for (std::size_t i = 0; i < p_.size(); ++i)
+        if (!is_hydro_gas(i)) bin = std::min<int>(bin, p_.bin[i]);
       for (std::size_t i = 0; i < p_.size(); ++i) p_.bin[i] = static_cast<TimeBin>(bin);
     }
+    // Without particles of its own to kick, the solver never ends a step before the run does.
     IntegerTime next = max_integer_time;
+    bool own = false;
     for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (is_hydro_gas(i)) continue;
+      own = true;
       if (active_[i]) first_half_kick(i);
       next = std::min(next, p_.ti_end[i]);
     }
-    next_end_ = p_.size() ? next : max_integer_time;
+    next_end_ = own ? next : std::numeric_limits<IntegerTime>::max();
     last_ = StepStatistics{};
     last_.active = count;
     last_.min_bin = first ? 0 : min_bin;
@@ -364,6 +444,9 @@ class GravitySolverImpl final : public GravitySolver {
   std::int64_t rebuilds_ = 0, step_ = 0;
   bool have_norms_ = false;
   StepStatistics last_;
+  std::size_t gas_count_ = 0;
+  const HydroGas* gas_ = nullptr;              // during a step with the SPH solver's gas
+  std::vector<std::uint32_t> gas_position_;    // SPH index of each initial-conditions index
 };
 
 }  // namespace

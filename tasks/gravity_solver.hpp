@@ -14,6 +14,7 @@
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 
 #include "domain/octree.hpp"
@@ -26,6 +27,10 @@ namespace kestrel {
 
 struct GravitySolverSettings {
   bool self_gravity = true;
+  // Gas is moved by the SPH solver (Physics:hydro: sph): its particles are sources and targets
+  // here, but their positions come in with each step (HydroGas) and their accelerations go
+  // out to the SPH solver, which kicks them.
+  bool gas_from_hydro = false;
   GravityForceSettings forces;
   gravity::ExternalPotential external;
   double eta = 0.025;                 // dt = sqrt(2 eta eps / |a|)
@@ -51,19 +56,34 @@ struct GravityOutputFields {
   double potential_energy = 0;  // 1/2 sum m phi_self + sum m phi_ext
 };
 
+// The gas of the SPH solver at a step, in the SPH solver's current order.
+struct HydroGas {
+  std::span<const double> x, y, z;          // positions at the step's time
+  std::span<const std::uint32_t> ic_index;  // each particle's index in the initial conditions
+  std::span<const std::uint8_t> active;     // particles whose force is due now
+  std::span<double> ax, ay, az;             // gravity, written for the active ones
+};
+
 class GravitySolver {
  public:
   virtual ~GravitySolver() = default;
-  // At time_begin: forces of every particle, first bins and first half kicks.
-  virtual void initialise() = 0;
+  // At time_begin: forces of every particle, first bins and first half kicks (`gas` with
+  // gas_from_hydro: every gas particle active).
+  virtual void initialise(const HydroGas* gas = nullptr) = 0;
+  // The earliest end of a step of the particles this solver kicks.
   virtual IntegerTime next_end() const = 0;
   virtual void step(std::int64_t step) = 0;
+  // A step to `ti` (<= next_end()), with the SPH solver's gas (gas_from_hydro).
+  virtual void step_to(std::int64_t step, IntegerTime ti, const HydroGas* gas) = 0;
   virtual const StepStatistics& last_step() const = 0;
   virtual std::int64_t rebuild_count() const = 0;
   // The state at physical time t: positions drifted and velocities predicted to t, written
   // into `out` (which has the store's layout); with `fields`, the potentials and accelerations
-  // of every particle at t (a full force evaluation on the predicted positions).
-  virtual void predict(double t, ParticleStore& out, GravityOutputFields* fields) const = 0;
+  // of every particle at t (a full force evaluation on the predicted positions). With
+  // gas_from_hydro, out.gas must hold the gas predicted to t already (in the SPH solver's
+  // order, whose initial-conditions indices are `gas_ic_index`); it is only read.
+  virtual void predict(double t, ParticleStore& out, GravityOutputFields* fields,
+                       std::span<const std::uint32_t> gas_ic_index = {}) const = 0;
   virtual std::string description() const = 0;  // for the banner
 };
 

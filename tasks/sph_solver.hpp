@@ -2,7 +2,9 @@
 // and dimension chosen at start-up.
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <span>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -32,6 +34,15 @@ struct SphSolverSettings {
   int min_neighbours = -1;   // warn below this many neighbours; -1: a quarter of the target
                              // (a particle with none but itself is an error unless 0)
   bool iterate_h = true;     // false keeps the given h (brute-force comparisons)
+  // Gravity on the gas (self-gravity or an external potential; tasks/gravity_solver.hpp): the
+  // gravity solver writes each particle's gravitational acceleration before a step, the force
+  // loop adds it to the hydrodynamic one, and the time step also obeys
+  // dt = sqrt(2 eta eps / |a_gravity|).
+  struct Gravity {
+    bool on = false;
+    double eta = 0.025;
+    double softening = 0.0;  // Plummer-equivalent eps of the gas
+  } gravity;
 };
 
 // Each gas particle steps in its own power-of-two bin (or all in one with
@@ -56,6 +67,13 @@ class HydroSolver {
   // The gas state at physical time t (every particle drifted, velocities and energies
   // predicted to t), written into `gas` and, if given, `fields`; the solver is not changed.
   virtual void predict(double t, GasParticles& gas, SphFields* fields) const = 0;
+
+  // Every gas position at physical time t (as predict), in the solver's current order.
+  virtual void predicted_positions(double t, std::span<double> x, std::span<double> y,
+                                   std::span<double> z) const = 0;
+  // Where the gravity solver writes the gravitational accelerations (with
+  // SphSolverSettings::gravity; fields().ic_index keys the particles).
+  virtual std::array<std::span<double>, 3> gravity_accelerations() = 0;
 
   virtual const SphFields& fields() const = 0;
   virtual const CellTree& tree() const = 0;

@@ -109,7 +109,10 @@ class SphSolverImpl final : public HydroSolver {
       : gas_(gas), settings_(settings), timeline_(settings.time.timeline) {
     const SphParameters& sp = settings_.sph;
     sphenix_ = sp.scheme == SphScheme::sphenix;
-    fields_.resize(gas_.size(), sphenix_);
+    gravity_ = settings_.gravity.on;
+    fields_.resize(gas_.size(), sphenix_, gravity_);
+    for (std::size_t i = 0; i < fields_.ic_index.size(); ++i)
+      fields_.ic_index[i] = static_cast<std::uint32_t>(i);
     visc_.alpha = sp.viscosity_alpha;
     visc_.beta = sp.viscosity_beta;
     switches_ = {sp.viscosity_alpha_min, sp.viscosity_alpha_max, sp.viscosity_length,
@@ -216,6 +219,36 @@ class SphSolverImpl final : public HydroSolver {
       }
     });
     if (fields) *fields = fields_;
+  }
+
+  void predicted_positions(double t, std::span<double> x, std::span<double> y,
+                           std::span<double> z) const override {
+    const Box& box = settings_.box;
+    const auto cells = tree_.task_cells();
+    auto move = [&](std::size_t i, double dt) {
+      const auto w = drift_velocity(i);
+      x[i] = gas_.x[i] + w[0] * dt + fields_.pending_dx[i];
+      y[i] = gas_.y[i] + w[1] * dt + fields_.pending_dy[i];
+      z[i] = gas_.z[i] + w[2] * dt + fields_.pending_dz[i];
+      if (box.periodic) {
+        x[i] = box.wrap(x[i], 0);
+        if (nu > 1) y[i] = box.wrap(y[i], 1);
+        if (nu > 2) z[i] = box.wrap(z[i], 2);
+      }
+    };
+    if (cells.empty()) {  // before the first tree (initialise): the particles are at time_begin
+      for (std::size_t i = 0; i < gas_.size(); ++i) move(i, 0.0);
+      return;
+    }
+    tbb::parallel_for(std::size_t{0}, cells.size(), [&](std::size_t c) {
+      const double dt = t - timeline_.physical_time(cell_state_[c].ti_drift);
+      for (std::int32_t i = cells[c].begin; i < cells[c].end; ++i)
+        move(static_cast<std::size_t>(i), dt);
+    });
+  }
+
+  std::array<std::span<double>, 3> gravity_accelerations() override {
+    return {fields_.gravity_ax, fields_.gravity_ay, fields_.gravity_az};
   }
 
   const SphFields& fields() const override { return fields_; }
@@ -902,6 +935,11 @@ class SphSolverImpl final : public HydroSolver {
         fields_.ax[i] = f.ax;
         fields_.ay[i] = f.ay;
         fields_.az[i] = f.az;
+        if (gravity_) {  // set by the gravity solver before the step
+          fields_.ax[i] += fields_.gravity_ax[i];
+          fields_.ay[i] += fields_.gravity_ay[i];
+          fields_.az[i] += fields_.gravity_az[i];
+        }
         fields_.du_dt[i] = settings_.eos.isothermal() ? 0.0 : f.du_dt;
         fields_.v_sig[i] = f.v_sig;
         fields_.xsph_x[i] = f.xsph_x;
@@ -956,8 +994,16 @@ class SphSolverImpl final : public HydroSolver {
     for (std::int32_t ii = cell.begin; ii < cell.end; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       if (!is_active(i)) continue;
-      const double dt =
+      double dt =
           sph_time_step(K::gamma * gas_.h[i], fields_.v_sig[i], fields_.div_v[i], limits_);
+      if (gravity_) {  // dt = sqrt(2 eta eps / |a_gravity|)
+        const double a2 = fields_.gravity_ax[i] * fields_.gravity_ax[i] +
+                          fields_.gravity_ay[i] * fields_.gravity_ay[i] +
+                          fields_.gravity_az[i] * fields_.gravity_az[i];
+        if (a2 > 0.0)
+          dt = std::min(dt, std::sqrt(2.0 * settings_.gravity.eta * settings_.gravity.softening /
+                                      std::sqrt(a2)));
+      }
       if (dt < ts.dt_min && report.error.empty()) {
         char buf[256];
         std::snprintf(buf, sizeof buf,
@@ -1066,6 +1112,7 @@ class SphSolverImpl final : public HydroSolver {
   std::vector<BoundingBox> leaf_box_;         // written by the drift of the leaf's cell
   std::vector<double> leaf_reach_squared_;    // written by the drift and ghost of its cell
   TaskGraph graph_;
+  bool gravity_ = false;  // gravity on the gas (SphSolverSettings::gravity)
   std::vector<CellTasks> ids_;
   std::vector<CellReport> reports_;
   std::vector<CellState> cell_state_;

@@ -218,3 +218,46 @@ kestrel_cli_input_error(ic_outside_open_box good.yml wrapped.hdf5
   --stderr [=[^kestrel: error: wrapped\.hdf5: PartType0/Coordinates: particle index 3 \(ID 1004\) at x = 1\.25 lies outside the open box \x5b0, 1\)]=]
   -- ${kestrel_cli_exe} -P InitialConditions:file_name:wrapped.hdf5
      -P InitialConditions:periodic:0 good.yml)
+
+# ---- gravity --------------------------------------------------------------------------------
+# Self-gravity without hydro (512 particles, open box), FMM and direct summation.
+kestrel_cli_test(run_gravity --copy ${kestrel_cli_params}/good_gravity.yml
+  --copy ${kestrel_cli_fixtures}/good.hdf5
+  --stdout [=[^  physics: hydro none, self-gravity on, external potential none]=]
+  --stdout [=[^  initial gravity \(self-gravity FMM \(order 4, adaptive MAC epsilon_fmm 0\.001\)\)]=]
+  --stdout [=[^Run finished: \d+ steps, \d+ particle updates .* 2 snapshots, \d+ gravity tree rebuilds]=]
+  --file used_parameters.yml [=[^  self_gravity: true$]=]
+  --file used_parameters.yml [=[^  multipole_order: 4  # default$]=]
+  --file used_parameters.yml [=[^  gravity_leaf_size: 32  # default$]=]
+  --file statistics.txt [=[^#\s+Step\s+Time\s+M_gas]=]
+  --exists gravity_0000.hdf5 --exists gravity_0001.hdf5
+  -- ${kestrel_cli_exe} --threads 2 good_gravity.yml)
+kestrel_cli_test(run_gravity_direct --copy ${kestrel_cli_params}/good_gravity.yml
+  --copy ${kestrel_cli_fixtures}/good.hdf5
+  --stdout [=[^  initial gravity \(self-gravity by direct summation\)]=]
+  -- ${kestrel_cli_exe} --threads 2 -P Gravity:direct:1 good_gravity.yml)
+kestrel_cli_test(run_external_point_mass --copy ${kestrel_cli_params}/good_gravity.yml
+  --copy ${kestrel_cli_fixtures}/good.hdf5
+  --stdout [=[^  initial gravity \(external potential\)]=]
+  -- ${kestrel_cli_exe} --threads 2 -P Physics:self_gravity:0
+     -P Physics:external_potential:point_mass -P PointMassPotential:position:[0.5,0.5,-1]
+     -P PointMassPotential:mass:1 good_gravity.yml)
+kestrel_cli_input_error(gravity_periodic good_gravity.yml good.hdf5
+  --stderr [=[good_gravity\.yml: gravity needs an open box \(InitialConditions:periodic: 0\)]=]
+  -- ${kestrel_cli_exe} -P InitialConditions:periodic:1 good_gravity.yml)
+kestrel_cli_input_error(gravity_zero_softening good_gravity.yml good.hdf5
+  --stderr [=[Gravity:max_physical_baryon_softening must be > 0 for gas]=]
+  -- ${kestrel_cli_exe} -P Gravity:max_physical_baryon_softening:0 good_gravity.yml)
+kestrel_cli_input_error(point_mass_without_section good_gravity.yml good.hdf5
+  --stderr [=[PointMassPotential:position]=]
+  -- ${kestrel_cli_exe} -P Physics:external_potential:point_mass good_gravity.yml)
+# SPH with self-gravity: the gravity solver's accelerations reach the gas, whose snapshot
+# carries Potentials and Accelerations besides the hydrodynamic ones.
+kestrel_cli_test(run_sph_gravity --copy ${kestrel_cli_params}/good_sph.yml
+  --copy ${kestrel_cli_fixtures}/good_sph.hdf5
+  --stdout [=[^  physics: hydro sph \(SPHENIX, Cubic spline \(M4\)\), self-gravity on]=]
+  --stdout [=[^Run finished: 16 steps, 16000 particle updates .* 2 snapshots, \d+ tree rebuilds, \d+ gravity tree rebuilds]=]
+  --exists sph_0001.hdf5
+  -- ${kestrel_cli_exe} --threads 2 -P Physics:self_gravity:1 -P InitialConditions:periodic:0
+     -P PhysicalConstants:G:1 -P Gravity:eta:0.025 -P Gravity:max_physical_baryon_softening:0.05
+     -P Gravity:max_physical_DM_softening:0.05 good_sph.yml)

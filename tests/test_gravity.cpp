@@ -309,12 +309,14 @@ TEST(GravityTree, FmmForcesAgainstDirectSummation) {
   // 99th percentiles of |a - a_direct| / |a_direct| measured (2026-12-13) on a 5000-particle
   // Plummer sphere (set 0) and a uniform ball (set 1), leaves of 16; the bounds are those x 1.5:
   //                       order 2    order 4    order 6
-  //  geometric 0.5, set 0  1.11e-1    1.16e-2    1.43e-3
-  //  geometric 0.5, set 1  3.11e-2    4.81e-3    1.05e-3
-  //  adaptive 1e-3, set 0  3.31e-2    6.08e-3    9.92e-4
-  //  adaptive 1e-3, set 1  3.01e-3    5.70e-4    2.10e-4
-  const double bound[2][2][3] = {{{1.11e-1, 1.16e-2, 1.43e-3}, {3.31e-2, 6.08e-3, 9.92e-4}},
-                                 {{3.11e-2, 4.81e-3, 1.05e-3}, {3.01e-3, 5.70e-4, 2.10e-4}}};
+  //  geometric 0.5, set 0  2.62e-2    3.58e-3    8.09e-4
+  //  geometric 0.5, set 1  2.89e-2    4.93e-3    1.15e-3
+  //  adaptive 1e-3, set 0  4.96e-3    1.27e-3    7.18e-4
+  //  adaptive 1e-3, set 1  6.23e-3    1.65e-3    9.93e-4
+  // (With leaves of 32 and 1e5 particles the adaptive default, order 4, reaches 8.8e-4 and
+  // 9.4e-4: docs/accuracy.md, "Gravity".)
+  const double bound[2][2][3] = {{{2.62e-2, 3.58e-3, 8.09e-4}, {4.96e-3, 1.27e-3, 7.18e-4}},
+                                 {{2.89e-2, 4.93e-3, 1.15e-3}, {6.23e-3, 1.65e-3, 9.93e-4}}};
   for (int set = 0; set < 2; ++set) {
     PointSet p = set == 0 ? plummer(5000, 9, 0.01) : ball(5000, 1.0, {0, 0, 0}, 9);
     GravityForceSettings s;

@@ -63,6 +63,26 @@ std::vector<OutputField> gravity_output_fields(const GravityFieldsOfType& g) {
   return f;
 }
 
+// A particle type's arrays together with its gravity fields (if any), so that sorting into the
+// snapshot's cells permutes both.
+template <class Particles>
+struct SortedWithGravity {
+  Particles& particles;
+  GravityFieldsOfType* gravity;
+  std::vector<double>& x = particles.x;
+  std::vector<double>& y = particles.y;
+  std::vector<double>& z = particles.z;
+  std::size_t size() const { return particles.size(); }
+  template <class F>
+  void for_each_array(F&& f) {
+    particles.for_each_array(f);
+    if (!gravity) return;
+    for (auto* a : {&gravity->potential, &gravity->self_potential, &gravity->external_potential,
+                    &gravity->ax, &gravity->ay, &gravity->az})
+      f(*a);
+  }
+};
+
 InitialConditionsContext ic_context(const RunParameters& p) {
   InitialConditionsContext c;
   c.internal_units = p.internal_units;
@@ -135,6 +155,12 @@ void Simulation::prepare_gas() {
   s.time.global_time_step = ti.global_time_step;
   s.time.limiter = ti.time_step_limiter;
   s.u_min = sph.minimal_temperature > 0.0 ? u_of_temperature(sph.minimal_temperature) : 0.0;
+  const auto& ph = params_.physics;
+  s.gravity.on = ph.self_gravity || ph.external_potential != ExternalPotentialChoice::none;
+  s.gravity.eta = params_.gravity.eta;
+  // The criterion sqrt(2 eta eps / |a|) needs a softening: with an external potential alone
+  // the gas steps by its hydrodynamic criteria.
+  s.gravity.softening = ph.self_gravity ? params_.gravity.max_physical_baryon_softening : 0.0;
   hydro_ = make_sph_solver(state_.particles.gas, s);
 }
 
@@ -165,6 +191,7 @@ void Simulation::prepare_gravity() {
   const auto constants = PhysicalConstants::in_units(params_.internal_units, params_.G_override);
   GravitySolverSettings s;
   s.self_gravity = ph.self_gravity;
+  s.gas_from_hydro = hydro_ != nullptr;
   s.forces.G = constants.newton_G;
   s.forces.direct = g.direct;
   s.forces.mac = g.MAC;
@@ -216,12 +243,6 @@ void Simulation::check_enabled_physics() const {
                      ": this module is not available in Kestrel yet (" + issue +
                      "); disable it for this scene");
   };
-  const bool gravity = ph.self_gravity || ph.external_potential != ExternalPotentialChoice::none;
-  if (gravity && ph.hydro == HydroChoice::sph)
-    throw InputError(params_.file.string() +
-                     ": Physics:self_gravity and Physics:external_potential work only with "
-                     "Physics:hydro: none in this version (gas with gravity is issue 5's next "
-                     "step); gas particles without hydro move under gravity alone");
   if (ph.cosmology) unavailable("cosmology", "the cosmology issue");
   if (params_.restarts.enable)
     throw InputError(params_.file.string() +
@@ -256,7 +277,10 @@ ParticleStore Simulation::predicted_state(double time, SphFields* fields,
                                           GravityOutputFields* gravity_fields) const {
   ParticleStore copy = state_.particles;
   if (gravity_) {
-    gravity_->predict(time, copy, gravity_fields);
+    if (hydro_) hydro_->predict(time, copy.gas, fields);
+    gravity_->predict(time, copy, gravity_fields,
+                      hydro_ ? std::span<const std::uint32_t>(hydro_->fields().ic_index)
+                             : std::span<const std::uint32_t>());
     return copy;
   }
   if (!hydro_) {
@@ -414,9 +438,17 @@ void Simulation::write_snapshot_at(double time) {
       // Already in tree order, which starts with the top-level cells.
       t.cells = occupancy_from_tree(hydro_->tree(), copy.gas);
       t.fields = gas_output_fields(copy.gas);
+      if (fields.has_gravity())  // HydroAccelerations: the hydrodynamic part only
+        for (std::size_t i = 0; i < fields.size(); ++i) {
+          fields.ax[i] -= fields.gravity_ax[i];
+          fields.ay[i] -= fields.gravity_ay[i];
+          fields.az[i] -= fields.gravity_az[i];
+        }
       for (auto& f : sph_output_fields(fields)) t.fields.push_back(std::move(f));
+      add_gravity_fields(t);
     } else {
-      t.cells = sort_into_cells(content.grid, copy.gas);
+      SortedWithGravity<GasParticles> both{copy.gas, gravity_ ? &gravity_fields.gas : nullptr};
+      t.cells = sort_into_cells(content.grid, both);
       t.fields = gas_output_fields(copy.gas);
       add_gravity_fields(t);
     }
@@ -426,7 +458,9 @@ void Simulation::write_snapshot_at(double time) {
                               std::pair{ParticleType::stars, &copy.stars}}) {
     if (!arrays->size()) continue;
     SnapshotParticleType t{.type = type};
-    t.cells = sort_into_cells(content.grid, *arrays);
+    SortedWithGravity<CollisionlessParticles> both{*arrays,
+                                                   gravity_ ? &gravity_fields.of(type) : nullptr};
+    t.cells = sort_into_cells(content.grid, both);
     t.fields = kinematic_output_fields(*arrays);
     add_gravity_fields(t);
     content.types.push_back(std::move(t));
@@ -434,6 +468,21 @@ void Simulation::write_snapshot_at(double time) {
   const auto path = snapshot_path(params_.snapshots, next_snapshot_number_++);
   write_snapshot(path, content);
   std::cout << "  snapshot " << path.string() << " written at t = " << time << "\n";
+}
+
+HydroGas Simulation::gas_for_gravity(IntegerTime ti, bool all_active) {
+  const std::size_t n = state_.particles.gas.size();
+  gas_x_.resize(n);
+  gas_y_.resize(n);
+  gas_z_.resize(n);
+  gas_active_.assign(n, all_active ? 1 : 0);
+  const Timeline timeline(params_.time_integration.time_begin, params_.time_integration.time_end);
+  hydro_->predicted_positions(timeline.physical_time(ti), gas_x_, gas_y_, gas_z_);
+  const SphFields& f = hydro_->fields();
+  if (!all_active && hydro_->next_end() == ti)
+    for (std::size_t i = 0; i < n; ++i) gas_active_[i] = f.ti_end[i] == ti;
+  const auto a = hydro_->gravity_accelerations();
+  return HydroGas{gas_x_, gas_y_, gas_z_, f.ic_index, gas_active_, a[0], a[1], a[2]};
 }
 
 RunSummary Simulation::run(std::optional<long> task_dump_step) {
@@ -473,18 +522,23 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
     }
   };
 
+  if (gravity_) {  // first: the gas's first forces include gravity
+    const auto init_start = Clock::now();
+    if (hydro_) {
+      const HydroGas gas = gas_for_gravity(0, true);
+      gravity_->initialise(&gas);
+    } else {
+      gravity_->initialise();
+    }
+    std::cout << "  initial gravity (" << gravity_->description()
+              << "): " << format_duration(seconds_since(init_start)) << "\n";
+  }
   if (hydro_) {
     const auto init_start = Clock::now();
     hydro_->initialise();
     std::cout << "  initial densities and forces: " << format_duration(seconds_since(init_start))
               << ", " << hydro_->tree().task_cells().size() << " task cells, "
               << hydro_->tree().leaves().size() << " leaves\n";
-  }
-  if (gravity_) {
-    const auto init_start = Clock::now();
-    gravity_->initialise();
-    std::cout << "  initial gravity (" << gravity_->description()
-              << "): " << format_duration(seconds_since(init_start)) << "\n";
   }
   std::cout << StepLog::header() << "\n";
   outputs_before(time_, true);
@@ -497,16 +551,40 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
   while (ti < max_integer_time) {
     const auto step_start = Clock::now();
     const IntegerTime ti_next =
-        hydro_     ? hydro_->next_end()
-        : gravity_ ? gravity_->next_end()
-                   : ti + ticks_of_bin(std::min(ballistic_bin, largest_bin_allowed_at(ti)));
+        hydro_ && gravity_ ? std::min(hydro_->next_end(), gravity_->next_end())
+        : hydro_           ? hydro_->next_end()
+        : gravity_         ? gravity_->next_end()
+                           : ti + ticks_of_bin(std::min(ballistic_bin, largest_bin_allowed_at(ti)));
     const double t_next = timeline.physical_time(ti_next);
     const double dt = t_next - time_;
     outputs_before(t_next, false);
 
     const std::int64_t step = summary.steps + 1;
     StepRecord r{.step = step, .dt = dt};
-    if (hydro_) {
+    if (hydro_ && gravity_) {
+      // Gravity first, for the gas whose step ends now (and the particles it kicks itself);
+      // then the SPH step, whose force loop adds it.
+      const bool gas_active = hydro_->next_end() == ti_next;
+      const HydroGas gas = gas_for_gravity(ti_next, false);
+      gravity_->step_to(step, ti_next, &gas);
+      const StepStatistics& g = gravity_->last_step();
+      r.updates = g.active;
+      r.interactions = g.interactions;
+      r.rebuilt = g.rebuilt;
+      r.min_bin = g.active ? g.min_bin : max_time_bin;
+      r.max_bin = g.active ? g.max_bin : 0;
+      if (gas_active) {
+        if (task_dump_step && *task_dump_step == step)
+          hydro_->dump_next_step("task_dump_step_" + std::to_string(step));
+        hydro_->step(step);
+        const StepStatistics& s = hydro_->last_step();
+        r.min_bin = std::min(r.min_bin, s.min_bin);
+        r.max_bin = std::max(r.max_bin, s.max_bin);
+        r.updates += s.active;
+        r.rebuilt = r.rebuilt || s.rebuilt;
+        r.interactions += s.interactions;
+      }
+    } else if (hydro_) {
       if (task_dump_step && *task_dump_step == step)
         hydro_->dump_next_step("task_dump_step_" + std::to_string(step));
       hydro_->step(step);

@@ -39,6 +39,15 @@ SCENES = {
     "Noh_2D": ("noh.yml", "noh.hdf5", "noh"),
     "Noh_3D": ("noh.yml", "noh.hdf5", "noh"),
     "GreshoVortex_2D": ("greshoVortex.yml", "greshoVortex.hdf5", "greshoVortex"),
+    "PlummerSphere_3D": ("plummer.yml", "plummer.hdf5", "plummer"),
+    "HernquistSphere_3D": ("hernquist.yml", "hernquist.hdf5", "hernquist"),
+    "EvrardCollapse_3D": ("evrard.yml", "evrard.hdf5", "evrard"),
+    # One folder, one parameter file per potential: the scene is "folder:potential".
+    "ExternalPotentialOrbits:point_mass": ("point_mass.yml", "point_mass.hdf5", "point_mass"),
+    "ExternalPotentialOrbits:isothermal_sphere": ("isothermal_sphere.yml",
+                                                  "isothermal_sphere.hdf5", "isothermal_sphere"),
+    "ExternalPotentialOrbits:hernquist": ("hernquist.yml", "hernquist.hdf5", "hernquist"),
+    "ExternalPotentialOrbits:nfw": ("nfw.yml", "nfw.hdf5", "nfw"),
 }
 
 PYTHON = sys.executable or "/usr/bin/python3"
@@ -67,7 +76,7 @@ def run_case(kestrel, source_dir, work_dir, scene, ic_args="", threads=1, params
     if scene not in SCENES:
         raise Failure(f"unknown scene '{scene}' (known: {', '.join(sorted(SCENES))})")
     yml, ic, basename = SCENES[scene]
-    scene_dir = os.path.join(source_dir, "examples", scene)
+    scene_dir = os.path.join(source_dir, "examples", scene.split(":")[0])
     if os.path.isdir(work_dir):
         shutil.rmtree(work_dir)
     os.makedirs(work_dir)
@@ -89,7 +98,7 @@ def run_case(kestrel, source_dir, work_dir, scene, ic_args="", threads=1, params
 
 def analyse(source_dir, work_dir, scene, snapshot):
     """Run the scene's analyse.py --no-plot; return the dict of its JSON line."""
-    script = os.path.join(source_dir, "examples", scene, "analyse.py")
+    script = os.path.join(source_dir, "examples", scene.split(":")[0], "analyse.py")
     out, _ = _run([PYTHON, script, snapshot, "--output-dir", work_dir, "--no-plot"], work_dir,
                   "analyse")
     lines = [line for line in out.splitlines() if line.strip().startswith("{")]

@@ -1,6 +1,7 @@
 // Force accuracy against cost of the FMM (tools/gravity_accuracy runs this and plots it).
 //
 //   gravity_accuracy accuracy --n N [--set hernquist|clustered] [--threads T] [--sample S]
+//                             [--mac both|geometric|adaptive] [--orders 2,3,4,5,6]
 //       Forces on every particle of a Hernquist sphere (M = a = G = 1, truncated at 100 a) or a
 //       clustered set (40 Plummer clumps of random sizes in a unit cube plus a 20 % uniform
 //       background), softening eps = 1e-3 (Plummer-equivalent) everywhere. The reference is
@@ -219,7 +220,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string mode = argv[1];
-  std::string set = "hernquist", sizes = "1e4,1e5,1e6";
+  std::string set = "hernquist", sizes = "1e4,1e5,1e6", macs = "both", orders = "2,3,4,5,6";
   std::size_t n = 100000, sample = 2000;
   int threads = 2, repeat = 2;
   for (int i = 2; i + 1 < argc; i += 2) {
@@ -230,6 +231,8 @@ int main(int argc, char** argv) {
     else if (k == "--sample") sample = static_cast<std::size_t>(std::stod(v));
     else if (k == "--sizes") sizes = v;
     else if (k == "--repeat") repeat = std::stoi(v);
+    else if (k == "--mac") macs = v;
+    else if (k == "--orders") orders = v;
     else {
       std::fprintf(stderr, "gravity_accuracy: unknown option %s\n", k.c_str());
       return 2;
@@ -253,16 +256,21 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(r.counts.multipole_to_particle));
       std::fflush(stdout);
     };
-    for (int order : {2, 3, 4, 5, 6})
+    const std::vector<double> order_list = parse_list(orders);
+    for (double o : order_list)
       for (double theta : {0.3, 0.5, 0.7}) {
+        if (macs == "adaptive") break;
+        const int order = static_cast<int>(o);
         GravityForceSettings s;
         s.mac = MultipoleAcceptance::geometric;
         s.order = order;
         s.theta_cr = theta;
         report(s, "geometric");
       }
-    for (int order : {3, 4, 5, 6})
+    for (double o : order_list)
       for (double eps : {1e-2, 1e-3, 1e-4, 1e-5, 1e-6}) {
+        if (macs == "geometric" || o < 3) break;
+        const int order = static_cast<int>(o);
         GravityForceSettings s;
         s.order = order;
         s.epsilon_fmm = eps;

@@ -50,6 +50,12 @@ struct SphFields {
   std::vector<double> div_v_previous;  // div v of the previous density loop (ghost)
   std::vector<double> laplace_u;       // Laplacian of u (density loop, finished by the ghost)
   std::vector<double> alpha_visc_max_neighbours;  // largest alpha among neighbours (force)
+  // Gravity on the gas (allocated only when the scene has gravity; empty otherwise): the
+  // gravitational acceleration at the particle's last force, set by the gravity solver before
+  // the step and added to the hydrodynamic one by the force loop (ax, ay, az above then hold
+  // the total), and the particle's index in the initial conditions (the gravity solver's key).
+  std::vector<double> gravity_ax, gravity_ay, gravity_az;
+  std::vector<std::uint32_t> ic_index;
 
   template <class F>
   void for_each_array(F&& f) {
@@ -58,17 +64,25 @@ struct SphFields {
     f(drift_since_rebuild); f(ti_begin); f(ti_end); f(time_bin); f(min_neighbour_bin);
     f(pending_dx); f(pending_dy); f(pending_dz);
     for_each_switch_array(f);
+    for_each_gravity_array(f);
   }
   template <class F>
   void for_each_switch_array(F&& f) {
     f(alpha_visc); f(alpha_diff); f(div_v_previous); f(laplace_u); f(alpha_visc_max_neighbours);
   }
-  // Every array, the SPHENIX switches only `with_switches`.
-  void resize(std::size_t n, bool with_switches = false) {
+  template <class F>
+  void for_each_gravity_array(F&& f) {
+    f(gravity_ax); f(gravity_ay); f(gravity_az); f(ic_index);
+  }
+  // Every array, the SPHENIX switches only `with_switches`, the gravity arrays only
+  // `with_gravity`.
+  void resize(std::size_t n, bool with_switches = false, bool with_gravity = false) {
     for_each_array([n](auto& a) { a.resize(n); });
     if (!with_switches) for_each_switch_array([](auto& a) { a = {}; });
+    if (!with_gravity) for_each_gravity_array([](auto& a) { a = {}; });
   }
   bool has_switches() const { return !alpha_visc.empty(); }
+  bool has_gravity() const { return !gravity_ax.empty(); }
   std::size_t size() const { return rho.size(); }
 };
 

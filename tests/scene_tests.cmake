@@ -72,6 +72,52 @@ kestrel_scene_test(noh_2d Noh_2D "--ic=--n 64" --threads 1
   --max L1_rho=4.3 --max L1_v=0.27 --max L1_P=1.3 --max wall_heating_deficit=0.73
   --abs-max post_shock_density_error=0.32 --abs-max shock_radius_error=0.21)
 
+# ---- gravity (measured 2026-12-13; docs/accuracy.md "Gravity") ------------------------------
+# The three sphere runs take 15-60 s each in the Release build; the sanitizer build (several
+# times slower) leaves them out: it runs the gravity code in test_gravity, the CLI runs and the
+# orbit scenes below.
+if(NOT KESTREL_SANITIZE)
+# Plummer sphere, 2000 particles, eps = 0.05 (0.01 is too small at this N), 10 t_dyn.
+kestrel_scene_test(plummer_3d PlummerSphere_3D "--ic=--n 2000" --threads 1
+  -P Gravity:max_physical_DM_softening:0.05
+  --abs-max energy_change=8.0e-4 --max energy_max_change=1.2e-3
+  --max lagrangian_max_drift=0.12 --min virial_ratio_final=0.80 --max virial_ratio_final=1.25)
+# Hernquist sphere, 2000 particles, eps = 0.05, 5 t_dyn (the Lagrangian drift is the 10 %
+# radius's, from two-body relaxation of the cusp at this N).
+kestrel_scene_test(hernquist_3d HernquistSphere_3D "--ic=--n 2000" --threads 1
+  -P Gravity:max_physical_DM_softening:0.05 -P TimeIntegration:time_end:26.525
+  -P Snapshots:delta_time:2.6525
+  --abs-max energy_change=2.5e-4 --max energy_max_change=2.5e-4
+  --max lagrangian_max_drift=0.22 --min virial_ratio_final=0.80 --max virial_ratio_final=1.25)
+# Evrard collapse, --n 16 (2176 particles), t = 0 to 3: SPH and self-gravity in one run.
+kestrel_scene_test(evrard_3d EvrardCollapse_3D "--ic=--n 16" --threads 2
+  --abs-max energy_change=4.8e-4 --max energy_max_change=1.3e-3 --min E_int_max=0.97
+  --min time_max_E_int=0.98 --max time_max_E_int=1.54 --max L1_log_rho=0.20)
+set_tests_properties(scene_evrard_3d PROPERTIES PROCESSORS 2)
+endif()
+# Test-particle orbits in each external potential (3 orbits, 201 snapshots each): energy,
+# angular momentum (at the outputs, between synchronisation points), radial period and
+# apsidal precession against the analytic integrals, and the snapshot fields against the
+# potential's formula.
+foreach(potential_bounds
+    "point_mass 1.7e-3 3.3e-4 1.4e-4 5.4e-4"
+    "isothermal_sphere 3.7e-4 1.1e-4 1.4e-4 3.2e-4"
+    "hernquist 2.4e-4 2.5e-5 1.2e-4 9.7e-5"
+    "nfw 1.8e-4 1.2e-5 1.3e-4 1.1e-4")
+  separate_arguments(b UNIX_COMMAND "${potential_bounds}")
+  list(GET b 0 potential)
+  list(GET b 1 energy)
+  list(GET b 2 period)
+  list(GET b 3 angular_momentum)
+  list(GET b 4 precession)
+  kestrel_scene_test(orbit_${potential} ExternalPotentialOrbits:${potential}
+    "--ic=--potential ${potential}" --threads 1
+    --max energy_max_change=${energy} --max period_max_error=${period}
+    --max angular_momentum_max_change=${angular_momentum}
+    --max precession_max_error=${precession}
+    --max potential_formula_error=1e-12 --max acceleration_formula_error=1e-12)
+endforeach()
+
 # ---- determinism: Sod 3D --nx 24, --threads 1 against --threads 2 ----------------------------
 add_test(NAME scene_determinism
          COMMAND ${KESTREL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scenes/determinism.py

@@ -57,6 +57,23 @@ std::vector<double> read_output_list(const std::filesystem::path& list,
   return times;
 }
 
+// An external potential's section (PointMassPotential, ...): read into the run's parameters
+// when Physics:external_potential chose it, and only checked (into a scratch copy) when it is
+// present for another choice. `own_keys` reads the potential's own keys.
+template <class OwnKeys>
+void read_potential_section(ParameterReader& r, RunParameters& p, const char* name,
+                            ExternalPotentialChoice choice, OwnKeys&& own_keys) {
+  const bool on = p.physics.external_potential == choice;
+  auto s = r.section(name);
+  ExternalPotentialParameters unused;
+  auto& e = on ? p.external_potential : unused;
+  if (!on && !s.present() && !r.discovering()) return;
+  s.required_if(on, "position", e.position);
+  s.optional("useabspos", e.useabspos);
+  s.optional("timestep_mult", e.timestep_mult, Range::positive());
+  own_keys(s, on, e);
+}
+
 // Each section is read by its own entry, so that a failure in one still lets the others
 // register their keys (for the unknown-key check) before the first error is reported.
 using SectionReaderFunction = void (*)(ParameterReader&, RunParameters&);
@@ -258,67 +275,47 @@ const SectionEntry section_entries[] = {
      }},
     {"PointMassPotential",
      [](ParameterReader& r, RunParameters& p) {
-       const bool on = p.physics.external_potential == ExternalPotentialChoice::point_mass;
-       auto s = r.section("PointMassPotential");
-       // A section present for another potential is checked but does not set the chosen one.
-       ExternalPotentialParameters unused;
-       auto& e = on ? p.external_potential : unused;
-       if (!on && !s.present() && !r.discovering()) return;
-       s.required_if(on, "position", e.position);
-       s.optional("useabspos", e.useabspos);
-       s.required_if(on, "mass", e.mass, Range::positive());
-       s.optional("timestep_mult", e.timestep_mult, Range::positive());
+       read_potential_section(r, p, "PointMassPotential", ExternalPotentialChoice::point_mass,
+                              [](auto& s, bool on, ExternalPotentialParameters& e) {
+                                s.required_if(on, "mass", e.mass, Range::positive());
+                              });
      }},
     {"IsothermalPotential",
      [](ParameterReader& r, RunParameters& p) {
-       const bool on = p.physics.external_potential == ExternalPotentialChoice::isothermal_sphere;
-       auto s = r.section("IsothermalPotential");
-       // A section present for another potential is checked but does not set the chosen one.
-       ExternalPotentialParameters unused;
-       auto& e = on ? p.external_potential : unused;
-       if (!on && !s.present() && !r.discovering()) return;
-       s.required_if(on, "position", e.position);
-       s.optional("useabspos", e.useabspos);
-       s.required_if(on, "vrot", e.vrot, Range::positive());
-       s.optional("timestep_mult", e.timestep_mult, Range::positive());
-       s.optional("epsilon", e.epsilon, Range::non_negative());
+       read_potential_section(r, p, "IsothermalPotential",
+                              ExternalPotentialChoice::isothermal_sphere,
+                              [](auto& s, bool on, ExternalPotentialParameters& e) {
+                                s.required_if(on, "vrot", e.vrot, Range::positive());
+                                s.optional("epsilon", e.epsilon, Range::non_negative());
+                              });
      }},
     {"HernquistPotential",
      [](ParameterReader& r, RunParameters& p) {
-       const bool on = p.physics.external_potential == ExternalPotentialChoice::hernquist;
-       auto s = r.section("HernquistPotential");
-       // A section present for another potential is checked but does not set the chosen one.
-       ExternalPotentialParameters unused;
-       auto& e = on ? p.external_potential : unused;
-       if (!on && !s.present() && !r.discovering()) return;
-       s.required_if(on, "position", e.position);
-       s.optional("useabspos", e.useabspos);
-       s.required_if(on, "mass", e.mass, Range::positive());
-       s.required_if(on, "scalelength", e.scalelength, Range::positive());
-       s.optional("timestep_mult", e.timestep_mult, Range::positive());
-       s.optional("epsilon", e.epsilon, Range::non_negative());
-       bool idealized_disk = false;
-       s.optional("idealizeddisk", idealized_disk);
-       if (idealized_disk)
-         throw InputError(r.file().string() +
-                          ": HernquistPotential:idealizeddisk: the M200/concentration form is "
-                          "not available in Kestrel; give mass and scalelength");
+       read_potential_section(
+           r, p, "HernquistPotential", ExternalPotentialChoice::hernquist,
+           [&r](auto& s, bool on, ExternalPotentialParameters& e) {
+             s.required_if(on, "mass", e.mass, Range::positive());
+             s.required_if(on, "scalelength", e.scalelength, Range::positive());
+             s.optional("epsilon", e.epsilon, Range::non_negative());
+             bool idealized_disk = false;
+             s.optional("idealizeddisk", idealized_disk);
+             if (idealized_disk)
+               throw InputError(r.file().string() +
+                                ": HernquistPotential:idealizeddisk: the M200/concentration "
+                                "form is not available in Kestrel; give mass and scalelength");
+           });
      }},
     {"NFWPotential",
      [](ParameterReader& r, RunParameters& p) {
-       const bool on = p.physics.external_potential == ExternalPotentialChoice::nfw;
-       auto s = r.section("NFWPotential");
-       // A section present for another potential is checked but does not set the chosen one.
-       ExternalPotentialParameters unused;
-       auto& e = on ? p.external_potential : unused;
-       if (!on && !s.present() && !r.discovering()) return;
-       s.required_if(on, "position", e.position);
-       s.optional("useabspos", e.useabspos);
-       s.required_if(on, "M_200", e.M_200, Range::positive());
-       s.required_if(on, "concentration", e.concentration, Range::positive());
-       s.required_if(on, "critical_density", e.critical_density, Range::positive());
-       s.optional("timestep_mult", e.timestep_mult, Range::positive());
-       s.optional("epsilon", e.epsilon, Range::non_negative());
+       read_potential_section(r, p, "NFWPotential", ExternalPotentialChoice::nfw,
+                              [](auto& s, bool on, ExternalPotentialParameters& e) {
+                                s.required_if(on, "M_200", e.M_200, Range::positive());
+                                s.required_if(on, "concentration", e.concentration,
+                                              Range::positive());
+                                s.required_if(on, "critical_density", e.critical_density,
+                                              Range::positive());
+                                s.optional("epsilon", e.epsilon, Range::non_negative());
+                              });
      }},
     {"Cosmology",
      [](ParameterReader& r, RunParameters& p) {

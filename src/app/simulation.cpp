@@ -560,49 +560,39 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
     outputs_before(t_next, false);
 
     const std::int64_t step = summary.steps + 1;
-    StepRecord r{.step = step, .dt = dt};
+    StepRecord r{.step = step, .dt = dt, .min_bin = max_time_bin, .max_bin = 0};
+    // A solver's step statistics into the step's record (both solvers' in a step of the two).
+    auto add_to_record = [&r](const StepStatistics& s) {
+      if (s.active) {
+        r.min_bin = std::min(r.min_bin, s.min_bin);
+        r.max_bin = std::max(r.max_bin, s.max_bin);
+      }
+      r.updates += s.active;
+      r.rebuilt = r.rebuilt || s.rebuilt;
+      r.interactions += s.interactions;
+    };
     if (hydro_ && gravity_) {
       // Gravity first, for the gas whose step ends now (and the particles it kicks itself);
       // then the SPH step, whose force loop adds it.
       const bool gas_active = hydro_->next_end() == ti_next;
       const HydroGas gas = gas_for_gravity(ti_next, false);
       gravity_->step_to(step, ti_next, &gas);
-      const StepStatistics& g = gravity_->last_step();
-      r.updates = g.active;
-      r.interactions = g.interactions;
-      r.rebuilt = g.rebuilt;
-      r.min_bin = g.active ? g.min_bin : max_time_bin;
-      r.max_bin = g.active ? g.max_bin : 0;
+      add_to_record(gravity_->last_step());
       if (gas_active) {
         if (task_dump_step && *task_dump_step == step)
           hydro_->dump_next_step("task_dump_step_" + std::to_string(step));
         hydro_->step(step);
-        const StepStatistics& s = hydro_->last_step();
-        r.min_bin = std::min(r.min_bin, s.min_bin);
-        r.max_bin = std::max(r.max_bin, s.max_bin);
-        r.updates += s.active;
-        r.rebuilt = r.rebuilt || s.rebuilt;
-        r.interactions += s.interactions;
+        add_to_record(hydro_->last_step());
       }
     } else if (hydro_) {
       if (task_dump_step && *task_dump_step == step)
         hydro_->dump_next_step("task_dump_step_" + std::to_string(step));
       hydro_->step(step);
       drift_collisionless(state_.particles, dt);
-      const StepStatistics& s = hydro_->last_step();
-      r.min_bin = s.min_bin;
-      r.max_bin = s.max_bin;
-      r.updates = s.active;
-      r.rebuilt = s.rebuilt;
-      r.interactions = s.interactions;
+      add_to_record(hydro_->last_step());
     } else if (gravity_) {
       gravity_->step(step);
-      const StepStatistics& s = gravity_->last_step();
-      r.min_bin = s.min_bin;
-      r.max_bin = s.max_bin;
-      r.updates = s.active;
-      r.rebuilt = s.rebuilt;
-      r.interactions = s.interactions;
+      add_to_record(gravity_->last_step());
     } else {
       drift_all(state_.particles, dt);
       r.min_bin = r.max_bin = std::min(ballistic_bin, largest_bin_allowed_at(ti));

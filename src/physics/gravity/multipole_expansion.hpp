@@ -120,7 +120,10 @@ constexpr auto make_m2l_terms() {
   return t;
 }
 
-// M2M: target n, source m <= n, third n - m (a power of the shift), coefficient C(n, m).
+// The exact shifts pair a multi-index `big` with every `small` <= big (componentwise), with
+// the power big - small of the shift and the coefficient C(big, small):
+//  M2M: target big, source small (M'_n = sum_{m<=n} C(n, m) M_m s^{n-m});
+//  L2L: target small, source big (L'_m = sum_{k>=m} C(k, m) L_k s^{k-m}).
 template <int P>
 constexpr int shift_term_count() {
   using MI = MultiIndices<P>;
@@ -134,35 +137,20 @@ constexpr int shift_term_count() {
   return c;
 }
 template <int P>
-constexpr auto make_m2m_terms() {
+constexpr auto make_shift_terms(bool target_is_big) {
   using MI = MultiIndices<P>;
   std::array<Term, shift_term_count<P>()> t{};
   int c = 0;
-  for (int n = 0; n < MI::count; ++n)
-    for (int m = 0; m < MI::count; ++m) {
-      const auto& N = MI::list[n];
-      const auto& M = MI::list[m];
-      if (!(M[0] <= N[0] && M[1] <= N[1] && M[2] <= N[2])) continue;
-      t[c++] = {static_cast<std::int16_t>(n), static_cast<std::int16_t>(m),
-                static_cast<std::int16_t>(MI::at(N[0] - M[0], N[1] - M[1], N[2] - M[2])),
-                binomial3<P>(N, M)};
-    }
-  return t;
-}
-// L2L: target m, source k >= m, third k - m, coefficient C(k, m).
-template <int P>
-constexpr auto make_l2l_terms() {
-  using MI = MultiIndices<P>;
-  std::array<Term, shift_term_count<P>()> t{};
-  int c = 0;
-  for (int m = 0; m < MI::count; ++m)
-    for (int k = 0; k < MI::count; ++k) {
-      const auto& K = MI::list[k];
-      const auto& M = MI::list[m];
-      if (!(M[0] <= K[0] && M[1] <= K[1] && M[2] <= K[2])) continue;
-      t[c++] = {static_cast<std::int16_t>(m), static_cast<std::int16_t>(k),
-                static_cast<std::int16_t>(MI::at(K[0] - M[0], K[1] - M[1], K[2] - M[2])),
-                binomial3<P>(K, M)};
+  for (int big = 0; big < MI::count; ++big)
+    for (int small = 0; small < MI::count; ++small) {
+      const auto& B = MI::list[big];
+      const auto& S = MI::list[small];
+      if (!(S[0] <= B[0] && S[1] <= B[1] && S[2] <= B[2])) continue;
+      const auto target = static_cast<std::int16_t>(target_is_big ? big : small);
+      const auto source = static_cast<std::int16_t>(target_is_big ? small : big);
+      t[c++] = {target, source,
+                static_cast<std::int16_t>(MI::at(B[0] - S[0], B[1] - S[1], B[2] - S[2])),
+                binomial3<P>(B, S)};
     }
   return t;
 }
@@ -224,7 +212,7 @@ inline void add_particle_to_multipole(Coefficients<P>& M, double m, double dx, d
 template <int P>
 inline void add_shifted_multipole(Coefficients<P>& parent, const Coefficients<P>& child,
                                   double sx, double sy, double sz) {
-  static constexpr auto terms = detail::make_m2m_terms<P>();
+  static constexpr auto terms = detail::make_shift_terms<P>(true);
   const Coefficients<P> s = monomials<P>(sx, sy, sz);
   for (const auto& t : terms) parent[t.target] += t.coefficient * child[t.source] * s[t.third];
 }
@@ -244,7 +232,7 @@ inline void add_multipole_to_local(Coefficients<P>& L, const Coefficients<P>& M,
 template <int P>
 inline void add_shifted_local(Coefficients<P>& child, const Coefficients<P>& parent, double sx,
                               double sy, double sz) {
-  static constexpr auto terms = detail::make_l2l_terms<P>();
+  static constexpr auto terms = detail::make_shift_terms<P>(false);
   const Coefficients<P> s = monomials<P>(sx, sy, sz);
   for (const auto& t : terms) child[t.target] += t.coefficient * parent[t.source] * s[t.third];
 }

@@ -314,6 +314,9 @@ class FmmForces final : public GravityForces {
     const OctreeNode& B = nodes[b];
     const OctreeNode& A = nodes[a];
     if (B.leaf()) {
+      // A leaf that fails against A continues particle by particle (M2P, with r_B = 0): M2L
+      // onto a large leaf (the sparse halo's) misses its error estimate, measured, where
+      // splitting A at node level would keep it.
       if (A.leaf()) {
         pair_interaction(b, a, pairs);
         return;
@@ -426,6 +429,7 @@ class FmmForces final : public GravityForces {
   std::vector<g::Coefficients<P>> multipole_, local_;
   std::atomic<std::uint64_t> pairs_{0}, m2l_{0}, m2p_{0};
   double total_mass_ = 0;
+
   TaskGraph graph_;
 };
 

@@ -22,6 +22,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
+#include <utility>
 
 namespace kestrel::gravity {
 
@@ -74,6 +76,16 @@ struct MultiIndices {
 };
 
 namespace detail {
+// f(std::integral_constant<std::size_t, i>) for i = 0 ... N - 1, unrolled: with the table
+// indices known at compile time the expansions' sums become straight-line code whose
+// coefficients stay in registers (the loops' serial chains through memory cost 3x more).
+template <std::size_t N, class F>
+inline void static_for(F&& f) {
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (f(std::integral_constant<std::size_t, I>{}), ...);
+  }(std::make_index_sequence<N>{});
+}
+
 constexpr double binomial(int n, int k) {
   double r = 1.0;
   for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
@@ -178,26 +190,51 @@ inline Coefficients<P> monomials(double dx, double dy, double dz) {
   return out;
 }
 
+namespace detail {
+// The recursion's terms for each coefficient, as tables: the indices of n - e_d and n - 2 e_d
+// (a missing one points at a zero slot past the end, so the loop has no branches) and the
+// factors (2|n| - 1)/|n| and (|n| - 1)/|n|.
+template <int P>
+struct TaylorRecursion {
+  using MI = MultiIndices<P>;
+  static constexpr int zero = MI::count;  // the zero slot
+  std::array<std::array<int, 3>, MI::count> first{}, second{};
+  std::array<double, MI::count> c_first{}, c_second{};
+  constexpr TaylorRecursion() {
+    for (int i = 0; i < MI::count; ++i) {
+      const int order = MI::order_of(i);
+      for (int d = 0; d < 3; ++d) {
+        first[i][d] = MI::minus[i][d] >= 0 ? MI::minus[i][d] : zero;
+        second[i][d] = MI::minus2[i][d] >= 0 ? MI::minus2[i][d] : zero;
+      }
+      c_first[i] = order ? (2.0 * order - 1.0) / order : 0.0;
+      c_second[i] = order ? (order - 1.0) / order : 0.0;
+    }
+  }
+};
+}  // namespace detail
+
 // Taylor coefficients a_n(R) of 1/|R| for |n| <= P (R != 0).
 template <int P>
 inline Coefficients<P> inverse_distance_taylor(double rx, double ry, double rz) {
   using MI = MultiIndices<P>;
-  Coefficients<P> a;
+  static constexpr detail::TaylorRecursion<P> t{};
+  std::array<double, MI::count + 1> a;  // + the zero slot
+  a[MI::count] = 0.0;
   const double r2 = rx * rx + ry * ry + rz * rz;
   const double inv_r2 = 1.0 / r2;
   a[0] = std::sqrt(inv_r2);
-  const double R[3] = {rx, ry, rz};
-  for (int i = 1; i < MI::count; ++i) {
-    const int order = MI::order_of(i);
-    double first = 0.0, second = 0.0;
-    for (int d = 0; d < 3; ++d) {
-      const int m1 = MI::minus[i][d], m2 = MI::minus2[i][d];
-      if (m1 >= 0) first += R[d] * a[m1];
-      if (m2 >= 0) second += a[m2];
-    }
-    a[i] = -((2 * order - 1) * first + (order - 1) * second) * inv_r2 / order;
-  }
-  return a;
+  detail::static_for<MI::count - 1>([&](auto k) {
+    constexpr std::size_t i = decltype(k)::value + 1;
+    constexpr auto f = t.first[i];
+    constexpr auto g = t.second[i];
+    const double first = rx * a[f[0]] + ry * a[f[1]] + rz * a[f[2]];
+    const double second = a[g[0]] + a[g[1]] + a[g[2]];
+    a[i] = -(t.c_first[i] * first + t.c_second[i] * second) * inv_r2;
+  });
+  Coefficients<P> out;
+  for (int i = 0; i < MI::count; ++i) out[i] = a[i];
+  return out;
 }
 
 // P2M: adds a particle of mass m at offset d = x - z from the expansion centre.
@@ -224,7 +261,10 @@ inline void add_multipole_to_local(Coefficients<P>& L, const Coefficients<P>& M,
                                    double ry, double rz) {
   static constexpr auto terms = detail::make_m2l_terms<P>();
   const Coefficients<P> a = inverse_distance_taylor<P>(rx, ry, rz);
-  for (const auto& t : terms) L[t.target] += t.coefficient * M[t.source] * a[t.third];
+  detail::static_for<terms.size()>([&](auto k) {
+    constexpr auto t = terms[decltype(k)::value];
+    L[t.target] += t.coefficient * M[t.source] * a[t.third];
+  });
 }
 
 // L2L: adds a parent's local coefficients, moved to the child's centre (s = z_child -
@@ -270,7 +310,7 @@ inline FieldAtPoint evaluate_multipole(const Coefficients<P>& M, double rx, doub
   const Coefficients<P + 1> a = inverse_distance_taylor<P + 1>(rx, ry, rz);
   // MultiIndices<P> lists the first entries of MultiIndices<P + 1> in the same order, so n
   // has the same index in both; n + e_d is found as the entry whose minus[d] is n.
-  static constexpr auto plus = [] {
+  [[maybe_unused]] static constexpr auto plus = [] {
     std::array<std::array<int, 3>, MI::count> t{};
     for (int j = 0; j < MJ::count; ++j)
       for (int d = 0; d < 3; ++d)
@@ -278,14 +318,16 @@ inline FieldAtPoint evaluate_multipole(const Coefficients<P>& M, double rx, doub
     return t;
   }();
   FieldAtPoint f;
-  for (int i = 0; i < MI::count; ++i) {
-    const auto& n = MI::list[i];
+  detail::static_for<MI::count>([&](auto k) {
+    constexpr std::size_t i = decltype(k)::value;
+    constexpr auto n = MI::list[i];
+    constexpr auto up = plus[i];
     const double m = MI::order_of(i) % 2 ? -M[i] : M[i];
     f.potential -= m * a[i];
-    f.ax += m * (n[0] + 1) * a[plus[i][0]];
-    f.ay += m * (n[1] + 1) * a[plus[i][1]];
-    f.az += m * (n[2] + 1) * a[plus[i][2]];
-  }
+    f.ax += m * (n[0] + 1) * a[up[0]];
+    f.ay += m * (n[1] + 1) * a[up[1]];
+    f.az += m * (n[2] + 1) * a[up[2]];
+  });
   return f;
 }
 

@@ -15,7 +15,8 @@
 //       time for all N particles, and direct summation timed on S targets and scaled by N / S
 //       (direct summation costs N per target). CSV: set,n,fmm_seconds,direct_seconds_estimated,
 //       speedup,p99
-// The tree is built once per set (not timed); leaves of 32, task nodes of 400, as in a run.
+// The tree is built once per set (not timed); leaves of 32 (--leaf), task nodes of 400, as in a
+// run.
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -92,10 +93,12 @@ struct Tree {
   Octree octree;
   Set sorted;
 };
+int leaf_size = 32;  // --leaf
+
 Tree sort_into_tree(const Set& s) {
   Tree t;
   std::vector<std::size_t> order;
-  t.octree = Octree::build(s.x, s.y, s.z, OctreeParameters{32, 400}, order);
+  t.octree = Octree::build(s.x, s.y, s.z, OctreeParameters{leaf_size, 400}, order);
   t.sorted = s;
   for (auto [dst, src] : {std::pair{&t.sorted.x, &s.x}, std::pair{&t.sorted.y, &s.y},
                           std::pair{&t.sorted.z, &s.z}})
@@ -232,6 +235,7 @@ int main(int argc, char** argv) {
     else if (k == "--sizes") sizes = v;
     else if (k == "--repeat") repeat = std::stoi(v);
     else if (k == "--mac") macs = v;
+    else if (k == "--leaf") leaf_size = std::stoi(v);
     else if (k == "--orders") orders = v;
     else {
       std::fprintf(stderr, "gravity_accuracy: unknown option %s\n", k.c_str());

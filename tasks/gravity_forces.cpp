@@ -211,7 +211,6 @@ class FmmForces final : public GravityForces {
     const auto nodes = tree_->nodes();
     for (std::int32_t j = static_cast<std::int32_t>(nodes.size()) - 1; j >= 0; --j)
       if (nodes[j].task_node < 0) summarise(j);
-    total_mass_ = summary_[0].mass;
   }
 
   bool accept(std::int32_t b, std::int32_t a, double& rx, double& ry, double& rz) const {
@@ -233,7 +232,7 @@ class FmmForces final : public GravityForces {
     double qp = 1.0;
     for (int k = 0; k < P; ++k) qp *= q;
     const double error = settings_.G * A.mass * qp / ((1.0 - q) * r2);
-    return small_enough(error, A.mass, B.a_min);
+    return small_enough(error, B.a_min);
   }
 
   void pair_interaction(std::int32_t b, std::int32_t a, std::uint64_t& pairs) {
@@ -252,12 +251,10 @@ class FmmForces final : public GravityForces {
     }
   }
 
-  // The adaptive test: `error` (the estimated force error of one interaction with source A)
-  // against epsilon_fmm |a|, the errors of a particle's interactions being summed in
-  // quadrature: error^2 M_total < (epsilon_fmm |a|)^2 M_A, so that their quadrature sum stays
-  // below epsilon_fmm |a| (the masses M_A of a particle's interactions add up to M_total).
-  bool small_enough(double error, double mass_A, double a_target) const {
-    (void)mass_A;
+  // The adaptive test: the estimated force error of one interaction against epsilon_fmm |a|
+  // of the target (measured: the 99th percentile of the total stays within about 2x of
+  // epsilon_fmm, docs/accuracy.md).
+  bool small_enough(double error, double a_target) const {
     return error < settings_.epsilon_fmm * a_target;
   }
 
@@ -280,7 +277,7 @@ class FmmForces final : public GravityForces {
         double qp = 1.0;
         for (int k = 0; k < P; ++k) qp *= q;
         const double error = settings_.G * s.mass * qp / ((1.0 - q) * r2);
-        ok = small_enough(error, s.mass, a_previous_[i]);
+        ok = small_enough(error, a_previous_[i]);
       }
     }
     if (ok) {
@@ -428,7 +425,6 @@ class FmmForces final : public GravityForces {
   std::vector<NodeSummary> summary_;
   std::vector<g::Coefficients<P>> multipole_, local_;
   std::atomic<std::uint64_t> pairs_{0}, m2l_{0}, m2p_{0};
-  double total_mass_ = 0;
 
   TaskGraph graph_;
 };

@@ -29,10 +29,8 @@ potential energy, and `write_collisionless_ic` (PartType1/PartType4 ICs in SWIFT
 """
 
 import math
-import os
 import warnings
 
-import h5py
 import numpy as np
 from scipy import integrate, optimize
 
@@ -735,7 +733,7 @@ def write_collisionless_ic(filename, coordinates, velocities, masses, box_size, 
     IC layout: Header (BoxSize, NumPart_*, MassTable of zeros, Time, Dimension 3), Units, and
     PartType<t> with Coordinates, Velocities, Masses, ParticleIDs (default 1..N).  Written to a
     temporary name and renamed, like ic_writer.write_ic."""
-    from .ic_writer import UNIT_KEYS, _as_scalars, _as_vectors
+    from .ic_writer import UNIT_KEYS, _as_scalars, _as_vectors, write_particle_file
 
     if part_type not in (1, 4):
         raise ValueError(f"part_type must be 1 or 4, got {part_type}")
@@ -757,34 +755,6 @@ def write_collisionless_ic(filename, coordinates, velocities, masses, box_size, 
         raise ValueError("coordinates outside the box [0, BoxSize)")
     unit_values = {k: 1.0 for k in UNIT_KEYS}
     unit_values.update({k: float(v) for k, v in (units or {}).items()})
-    counts = np.zeros(7, dtype=np.uint32)
-    counts[part_type] = n
-    directory, base = os.path.split(os.path.abspath(filename))
-    tmp = os.path.join(directory, f".{base}.{os.getpid()}.tmp")
-    try:
-        with h5py.File(tmp, "w") as f:
-            hd = f.create_group("Header")
-            hd.attrs["BoxSize"] = box
-            hd.attrs["NumPart_ThisFile"] = counts
-            hd.attrs["NumPart_Total"] = counts
-            hd.attrs["NumPart_Total_HighWord"] = np.zeros(7, dtype=np.uint32)
-            hd.attrs["MassTable"] = np.zeros(7, dtype=np.float64)
-            hd.attrs["Flag_Entropy_ICs"] = np.zeros(7, dtype=np.uint32)
-            hd.attrs["NumFilesPerSnapshot"] = np.int32(1)
-            hd.attrs["Time"] = np.float64(time)
-            hd.attrs["Redshift"] = np.float64(0.0)
-            hd.attrs["Dimension"] = np.int32(3)
-            ug = f.create_group("Units")
-            for k, key in UNIT_KEYS.items():
-                ug.attrs[key] = np.float64(unit_values[k])
-            g = f.create_group(f"PartType{part_type}")
-            g.create_dataset("Coordinates", data=pos)
-            g.create_dataset("Velocities", data=vel)
-            g.create_dataset("Masses", data=mass)
-            g.create_dataset("ParticleIDs", data=ids)
-        os.replace(tmp, filename)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
-    return filename
+    return write_particle_file(filename, part_type, {
+        "Coordinates": pos, "Velocities": vel, "Masses": mass, "ParticleIDs": ids},
+        box, 3, unit_values, time)

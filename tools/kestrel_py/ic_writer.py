@@ -85,8 +85,18 @@ def write_ic(filename, coordinates, velocities, masses, smoothing_lengths, inter
             raise ValueError(f"unknown unit keys {sorted(unknown)}")
         unit_values.update({k: float(v) for k, v in units.items()})
 
+    return write_particle_file(filename, 0, {
+        "Coordinates": pos, "Velocities": vel, "Masses": mass, "SmoothingLength": h,
+        "InternalEnergy": u, "ParticleIDs": ids}, box, dimension, unit_values, time)
+
+
+def write_particle_file(filename, part_type, datasets, box, dimension, unit_values, time):
+    """Write one particle type's datasets (name -> array, in order) with the SWIFT/GADGET
+    Header and Units groups; under a temporary name, renamed at the end. unit_values: the
+    five UNIT_KEYS values in cgs. Returns the file name."""
+    n = next(iter(datasets.values())).shape[0]
     counts = np.zeros(7, dtype=np.uint64)
-    counts[0] = n
+    counts[part_type] = n
     low = (counts & np.uint64(0xFFFFFFFF)).astype(np.uint32)
     high = (counts >> np.uint64(32)).astype(np.uint32)
 
@@ -108,13 +118,9 @@ def write_ic(filename, coordinates, velocities, masses, smoothing_lengths, inter
             ug = f.create_group("Units")
             for k, key in UNIT_KEYS.items():
                 ug.attrs[key] = np.float64(unit_values[k])
-            g = f.create_group("PartType0")
-            g.create_dataset("Coordinates", data=pos)
-            g.create_dataset("Velocities", data=vel)
-            g.create_dataset("Masses", data=mass)
-            g.create_dataset("SmoothingLength", data=h)
-            g.create_dataset("InternalEnergy", data=u)
-            g.create_dataset("ParticleIDs", data=ids)
+            g = f.create_group(f"PartType{part_type}")
+            for name, data in datasets.items():
+                g.create_dataset(name, data=data)
         os.replace(tmp, filename)
     except BaseException:
         if os.path.exists(tmp):

@@ -2,6 +2,9 @@
 add_library(kestrel_tasks STATIC
   task_graph.cpp
   gravity_forces.cpp
+  gravity_forces_order_1to4.cpp
+  gravity_forces_order_5.cpp
+  gravity_forces_order_6.cpp
   gravity_solver.cpp
   sph_solver.cpp
   sph_solver_1d.cpp
@@ -10,7 +13,8 @@ add_library(kestrel_tasks STATIC
 target_include_directories(kestrel_tasks PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(kestrel_tasks PUBLIC kestrel_traversal kestrel_physics kestrel_domain
                                            kestrel_core TBB::tbb)
-# The FMM's unrolled expansion sums (six multipole orders) exceed GCC's variable-tracking limit
+# The FMM's unrolled expansion sums (orders 5 and 6 most) exceed GCC's variable-tracking limit
 # in builds with debug information (the sanitizer build), which then compiles the file twice.
-set_source_files_properties(gravity_forces.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(gravity_forces_order_1to4.cpp gravity_forces_order_5.cpp
+                            gravity_forces_order_6.cpp PROPERTIES COMPILE_OPTIONS
                             "$<$<CXX_COMPILER_ID:GNU>:-fno-var-tracking-assignments>")

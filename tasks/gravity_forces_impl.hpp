@@ -1,0 +1,417 @@
+// The FMM's implementation, FmmForces<P> (the method is described at the head of
+// tasks/gravity_forces.cpp).
+// Included only by tasks/gravity_forces_order_*.cpp, which instantiate it for some multipole
+// orders each: the unrolled expansion sums make every order a large compile, and separate
+// translation units let a build compile them in parallel.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "physics/gravity/multipole_expansion.hpp"
+#include "physics/gravity/softened_gravity.hpp"
+#include "tasks/gravity_forces.hpp"
+#include "tasks/task_graph.hpp"
+#include "tasks/task_kinds.hpp"
+
+namespace kestrel::gravity_detail {
+
+namespace kinds = task_kinds;
+namespace g = gravity;
+
+struct NodeSummary {
+  double com[3] = {0, 0, 0};
+  double mass = 0;
+  double radius = 0;       // largest distance of a particle from com
+  double max_support = 0;  // largest softening support
+  double a_min = 0;        // smallest |a_previous| of the active particles
+  std::int32_t active = 0; // active particles
+};
+
+// Adds the softened field of particles [jb, je) to target i (per unit G), skipping i itself.
+struct PairSum {
+  double ax = 0, ay = 0, az = 0, potential = 0;
+};
+inline void add_pairs(const GravitySources& s, std::size_t i, std::int32_t jb, std::int32_t je,
+                      PairSum& sum) {
+  const double xi = s.x[i], yi = s.y[i], zi = s.z[i], hi = s.support[i];
+  for (std::int32_t j = jb; j < je; ++j) {
+    if (static_cast<std::size_t>(j) == i) continue;
+    const double dx = xi - s.x[j], dy = yi - s.y[j], dz = zi - s.z[j];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const g::PairField f = g::softened_pair_field(r2, std::max(hi, s.support[j]));
+    const double m = s.mass[j];
+    sum.potential += m * f.potential_per_Gm;
+    sum.ax -= m * f.force_factor * dx;
+    sum.ay -= m * f.force_factor * dy;
+    sum.az -= m * f.force_factor * dz;
+  }
+}
+
+template <int P>
+class FmmForces final : public GravityForces {
+ public:
+  explicit FmmForces(const GravityForceSettings& s) : settings_(s) {}
+  const GravityForceSettings& settings() const override { return settings_; }
+
+  GravityWorkCounts compute(const Octree& tree, const GravitySources& sources,
+                            std::span<const std::uint8_t> active,
+                            std::span<const double> a_previous, const GravityResults& out,
+                            const std::function<void(std::int32_t)>& after) override {
+    tree_ = &tree;
+    src_ = &sources;
+    active_ = active;
+    a_previous_ = a_previous;
+    out_ = &out;
+    pairs_ = 0;
+    m2l_ = 0;
+    m2p_ = 0;
+    if (tree.empty()) return {};
+    const auto nodes = tree.nodes();
+    summary_.assign(nodes.size(), NodeSummary{});
+    if (!settings_.direct) {
+      multipole_.resize(nodes.size());
+      local_.resize(nodes.size());
+    }
+    graph_.clear();
+    const auto task_nodes = tree.task_nodes();
+    const TaskId combine = graph_.add(kinds::index<kinds::CombineTopMultipoles>, 0,
+                                      [this] { combine_top(); });
+    std::vector<std::uint8_t> has_active(task_nodes.size(), 0);
+    for (std::size_t k = 0; k < task_nodes.size(); ++k) {
+      const OctreeNode& t = nodes[task_nodes[k]];
+      if (active.empty()) {
+        has_active[k] = t.count() > 0;
+      } else {
+        for (std::int32_t i = t.begin; i < t.end && !has_active[k]; ++i)
+          has_active[k] = active[i] != 0;
+      }
+    }
+    for (std::size_t k = 0; k < task_nodes.size(); ++k) {
+      const std::int32_t t = task_nodes[k];
+      const TaskId m = graph_.add(kinds::index<kinds::ComputeMultipoles>, t,
+                                  [this, t] { build_multipoles(t); });
+      graph_.add_dependency(m, combine);
+    }
+    for (std::size_t k = 0; k < task_nodes.size(); ++k) {
+      if (!has_active[k]) continue;
+      const std::int32_t t = task_nodes[k];
+      const TaskId w = graph_.add(kinds::index<kinds::GravityInteractions>, t,
+                                  [this, t] { interactions(t); });
+      const TaskId d = graph_.add(kinds::index<kinds::GravityDownwardPass>, t,
+                                  [this, t] { downward(t); });
+      graph_.add_dependency(combine, w);
+      graph_.add_dependency(w, d);
+      if (after) {
+        const TaskId a = graph_.add(kinds::index<kinds::KickGravity>, t,
+                                    [&after, t] { after(t); });
+        graph_.add_dependency(d, a);
+      }
+    }
+    graph_.finalize();
+    graph_.run((1u << kinds::count) - 1u);
+    return {pairs_.load(), m2l_.load(), m2p_.load()};
+  }
+
+ private:
+  bool is_active(std::size_t i) const { return active_.empty() || active_[i] != 0; }
+
+  // Summary (and multipole) of one node from its particles (a leaf) or its children.
+  void summarise(std::int32_t index) {
+    const OctreeNode& node = tree_->nodes()[index];
+    NodeSummary& s = summary_[index];
+    const GravitySources& p = *src_;
+    s = NodeSummary{};
+    s.a_min = INFINITY;
+    if (node.leaf()) {
+      double m = 0, cx = 0, cy = 0, cz = 0;
+      for (std::int32_t i = node.begin; i < node.end; ++i) {
+        m += p.mass[i];
+        cx += p.mass[i] * p.x[i];
+        cy += p.mass[i] * p.y[i];
+        cz += p.mass[i] * p.z[i];
+        s.max_support = std::max(s.max_support, p.support[i]);
+        if (is_active(i)) {
+          ++s.active;
+          if (!a_previous_.empty()) s.a_min = std::min(s.a_min, a_previous_[i]);
+        }
+      }
+      s.mass = m;
+      s.com[0] = cx / m;
+      s.com[1] = cy / m;
+      s.com[2] = cz / m;
+      double r2 = 0;
+      g::Coefficients<P> M{};
+      for (std::int32_t i = node.begin; i < node.end; ++i) {
+        const double dx = p.x[i] - s.com[0], dy = p.y[i] - s.com[1], dz = p.z[i] - s.com[2];
+        r2 = std::max(r2, dx * dx + dy * dy + dz * dz);
+        if (!settings_.direct) g::add_particle_to_multipole<P>(M, p.mass[i], dx, dy, dz);
+      }
+      s.radius = std::sqrt(r2);
+      if (!settings_.direct) multipole_[index] = M;
+      return;
+    }
+    double m = 0, cx = 0, cy = 0, cz = 0;
+    for (int c = 0; c < node.child_count; ++c) {
+      const NodeSummary& k = summary_[node.first_child + c];
+      m += k.mass;
+      cx += k.mass * k.com[0];
+      cy += k.mass * k.com[1];
+      cz += k.mass * k.com[2];
+      s.max_support = std::max(s.max_support, k.max_support);
+      s.active += k.active;
+      s.a_min = std::min(s.a_min, k.a_min);
+    }
+    s.mass = m;
+    s.com[0] = cx / m;
+    s.com[1] = cy / m;
+    s.com[2] = cz / m;
+    g::Coefficients<P> M{};
+    for (int c = 0; c < node.child_count; ++c) {
+      const NodeSummary& k = summary_[node.first_child + c];
+      const double sx = k.com[0] - s.com[0], sy = k.com[1] - s.com[1], sz = k.com[2] - s.com[2];
+      s.radius = std::max(s.radius, std::sqrt(sx * sx + sy * sy + sz * sz) + k.radius);
+      if (!settings_.direct) g::add_shifted_multipole<P>(M, multipole_[node.first_child + c], sx, sy, sz);
+    }
+    if (!settings_.direct) multipole_[index] = M;
+  }
+
+  void build_multipoles(std::int32_t t) {
+    const OctreeNode& node = tree_->nodes()[t];
+    if (!node.leaf())
+      for (std::int32_t j = node.descendants_end - 1; j >= node.first_child; --j) summarise(j);
+    summarise(t);
+  }
+
+  void combine_top() {
+    const auto nodes = tree_->nodes();
+    for (std::int32_t j = static_cast<std::int32_t>(nodes.size()) - 1; j >= 0; --j)
+      if (nodes[j].task_node < 0) summarise(j);
+  }
+
+  bool accept(std::int32_t b, std::int32_t a, double& rx, double& ry, double& rz) const {
+    const NodeSummary& B = summary_[b];
+    const NodeSummary& A = summary_[a];
+    rx = B.com[0] - A.com[0];
+    ry = B.com[1] - A.com[1];
+    rz = B.com[2] - A.com[2];
+    const double r2 = rx * rx + ry * ry + rz * rz;
+    const double rsum = A.radius + B.radius;
+    if (rsum * rsum >= r2) return false;
+    const double r = std::sqrt(r2);
+    if (r - rsum < std::max(A.max_support, B.max_support)) return false;
+    if (!(rsum < settings_.theta_cr * r)) return false;
+    if (settings_.mac == MultipoleAcceptance::geometric || a_previous_.empty()) return true;
+    // Estimated force error of the truncated expansion: the tail of a series with ratio theta
+    // from order P on, G M_A theta^P / ((1 - theta) R^2).
+    const double q = rsum / r;
+    double qp = 1.0;
+    for (int k = 0; k < P; ++k) qp *= q;
+    const double error = settings_.G * A.mass * qp / ((1.0 - q) * r2);
+    return small_enough(error, B.a_min);
+  }
+
+  void pair_interaction(std::int32_t b, std::int32_t a, std::uint64_t& pairs) {
+    const auto nodes = tree_->nodes();
+    const OctreeNode& B = nodes[b];
+    const OctreeNode& A = nodes[a];
+    for (std::int32_t i = B.begin; i < B.end; ++i) {
+      if (!is_active(i)) continue;
+      PairSum sum;
+      add_pairs(*src_, static_cast<std::size_t>(i), A.begin, A.end, sum);
+      out_->ax[i] += sum.ax;
+      out_->ay[i] += sum.ay;
+      out_->az[i] += sum.az;
+      out_->potential[i] += sum.potential;
+      pairs += static_cast<std::uint64_t>(A.count());
+    }
+  }
+
+  // The adaptive test: the estimated force error of one interaction against epsilon_fmm |a|
+  // of the target (measured: the 99th percentile of the total stays within about 2x of
+  // epsilon_fmm, docs/accuracy.md).
+  bool small_enough(double error, double a_target) const {
+    return error < settings_.epsilon_fmm * a_target;
+  }
+
+  // Particle i against source node A (the target's leaf failed the test with A): M2P where
+  // the test holds with r_B = 0, P2P at leaves.
+  void particle_interaction(std::int32_t i, std::int32_t a, PairSum& sum, std::uint64_t& pairs,
+                            std::uint64_t& m2p) {
+    const OctreeNode& A = tree_->nodes()[a];
+    const NodeSummary& s = summary_[a];
+    const GravitySources& p = *src_;
+    const double rx = p.x[i] - s.com[0], ry = p.y[i] - s.com[1], rz = p.z[i] - s.com[2];
+    const double r2 = rx * rx + ry * ry + rz * rz;
+    bool ok = s.radius * s.radius < r2;
+    if (ok) {
+      const double r = std::sqrt(r2);
+      ok = r - s.radius >= std::max(p.support[i], s.max_support) &&
+           s.radius < settings_.theta_cr * r;
+      if (ok && settings_.mac == MultipoleAcceptance::adaptive && !a_previous_.empty()) {
+        const double q = s.radius / r;
+        double qp = 1.0;
+        for (int k = 0; k < P; ++k) qp *= q;
+        const double error = settings_.G * s.mass * qp / ((1.0 - q) * r2);
+        ok = small_enough(error, a_previous_[i]);
+      }
+    }
+    if (ok) {
+      const g::FieldAtPoint f = g::evaluate_multipole<P>(multipole_[a], rx, ry, rz);
+      sum.ax += f.ax;
+      sum.ay += f.ay;
+      sum.az += f.az;
+      sum.potential += f.potential;
+      ++m2p;
+      return;
+    }
+    if (A.leaf()) {
+      add_pairs(p, static_cast<std::size_t>(i), A.begin, A.end, sum);
+      pairs += static_cast<std::uint64_t>(A.count());
+      return;
+    }
+    for (int c = 0; c < A.child_count; ++c)
+      particle_interaction(i, A.first_child + c, sum, pairs, m2p);
+  }
+
+  void interact(std::int32_t b, std::int32_t a, std::uint64_t& pairs, std::uint64_t& m2l,
+                std::uint64_t& m2p) {
+    if (summary_[b].active == 0) return;
+    const auto nodes = tree_->nodes();
+    double rx, ry, rz;
+    if (accept(b, a, rx, ry, rz)) {
+      g::add_multipole_to_local<P>(local_[b], multipole_[a], rx, ry, rz);
+      ++m2l;
+      return;
+    }
+    const OctreeNode& B = nodes[b];
+    const OctreeNode& A = nodes[a];
+    if (B.leaf()) {
+      // A leaf that fails against A continues particle by particle (M2P, with r_B = 0): M2L
+      // onto a large leaf (the sparse halo's) misses its error estimate, measured, where
+      // splitting A at node level would keep it.
+      if (A.leaf()) {
+        pair_interaction(b, a, pairs);
+        return;
+      }
+      for (std::int32_t i = B.begin; i < B.end; ++i) {
+        if (!is_active(i)) continue;
+        PairSum sum;
+        particle_interaction(i, a, sum, pairs, m2p);
+        out_->ax[i] += sum.ax;
+        out_->ay[i] += sum.ay;
+        out_->az[i] += sum.az;
+        out_->potential[i] += sum.potential;
+      }
+      return;
+    }
+    if (!A.leaf() && summary_[a].radius >= summary_[b].radius) {
+      for (int c = 0; c < A.child_count; ++c) interact(b, A.first_child + c, pairs, m2l, m2p);
+    } else {
+      for (int c = 0; c < B.child_count; ++c) interact(B.first_child + c, a, pairs, m2l, m2p);
+    }
+  }
+
+  void zero_results(const OctreeNode& t) {
+    for (std::int32_t i = t.begin; i < t.end; ++i)
+      if (is_active(i)) out_->ax[i] = out_->ay[i] = out_->az[i] = out_->potential[i] = 0.0;
+  }
+
+  void interactions(std::int32_t t) {
+    const OctreeNode& node = tree_->nodes()[t];
+    zero_results(node);
+    std::uint64_t pairs = 0, m2l = 0, m2p = 0;
+    if (settings_.direct) {
+      const std::int32_t n = tree_->nodes()[0].end;
+      for (std::int32_t i = node.begin; i < node.end; ++i) {
+        if (!is_active(i)) continue;
+        PairSum sum;
+        add_pairs(*src_, static_cast<std::size_t>(i), 0, n, sum);
+        out_->ax[i] = sum.ax;
+        out_->ay[i] = sum.ay;
+        out_->az[i] = sum.az;
+        out_->potential[i] = sum.potential;
+        pairs += static_cast<std::uint64_t>(n - 1);
+      }
+    } else {
+      local_[t] = {};
+      if (!node.leaf())
+        for (std::int32_t j = node.first_child; j < node.descendants_end; ++j) local_[j] = {};
+      interact(t, 0, pairs, m2l, m2p);
+    }
+    pairs_ += pairs;
+    m2l_ += m2l;
+    m2p_ += m2p;
+  }
+
+  void evaluate_leaf(std::int32_t leaf) {
+    const OctreeNode& node = tree_->nodes()[leaf];
+    const NodeSummary& s = summary_[leaf];
+    const GravitySources& p = *src_;
+    const double G = settings_.G;
+    for (std::int32_t i = node.begin; i < node.end; ++i) {
+      if (!is_active(i)) continue;
+      g::FieldAtPoint f{};
+      if (!settings_.direct)
+        f = g::evaluate_local<P>(local_[leaf], p.x[i] - s.com[0], p.y[i] - s.com[1],
+                                 p.z[i] - s.com[2]);
+      out_->ax[i] = G * (out_->ax[i] + f.ax);
+      out_->ay[i] = G * (out_->ay[i] + f.ay);
+      out_->az[i] = G * (out_->az[i] + f.az);
+      out_->potential[i] = G * (out_->potential[i] + f.potential);
+    }
+  }
+
+  void downward(std::int32_t t) {
+    const auto nodes = tree_->nodes();
+    const OctreeNode& node = nodes[t];
+    if (settings_.direct || node.leaf()) {
+      if (settings_.direct) {
+        const double G = settings_.G;
+        for (std::int32_t i = node.begin; i < node.end; ++i) {
+          if (!is_active(i)) continue;
+          out_->ax[i] *= G;
+          out_->ay[i] *= G;
+          out_->az[i] *= G;
+          out_->potential[i] *= G;
+        }
+      } else {
+        evaluate_leaf(t);
+      }
+      return;
+    }
+    // Parents come before their children in index order.
+    for (std::int32_t j = node.first_child; j < node.descendants_end; ++j) {
+      if (summary_[j].active == 0) continue;
+      const std::int32_t parent = nodes[j].parent;
+      const NodeSummary& c = summary_[j];
+      const NodeSummary& p = summary_[parent];
+      g::add_shifted_local<P>(local_[j], local_[parent], c.com[0] - p.com[0],
+                              c.com[1] - p.com[1], c.com[2] - p.com[2]);
+      if (nodes[j].leaf()) evaluate_leaf(j);
+    }
+  }
+
+  GravityForceSettings settings_;
+  const Octree* tree_ = nullptr;
+  const GravitySources* src_ = nullptr;
+  std::span<const std::uint8_t> active_;
+  std::span<const double> a_previous_;
+  const GravityResults* out_ = nullptr;
+  std::vector<NodeSummary> summary_;
+  std::vector<g::Coefficients<P>> multipole_, local_;
+  std::atomic<std::uint64_t> pairs_{0}, m2l_{0}, m2p_{0};
+
+  TaskGraph graph_;
+};
+
+
+template <int P>
+std::unique_ptr<GravityForces> make_fmm_forces(const GravityForceSettings& s) {
+  return std::make_unique<FmmForces<P>>(s);
+}
+
+}  // namespace kestrel::gravity_detail

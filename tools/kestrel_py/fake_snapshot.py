@@ -15,6 +15,19 @@ import numpy as np
 from .lattices import pad3
 
 
+def _header_attributes(hd, counts, box_size, time, dimension):
+    """The Header group's attributes of a one-file snapshot with `counts` particles per type."""
+    hd.attrs["BoxSize"] = np.broadcast_to(np.asarray(box_size, dtype=np.float64), (3,))
+    hd.attrs["Time"] = np.array([time], dtype=np.float64)
+    hd.attrs["Dimension"] = np.array([dimension], dtype=np.int32)
+    hd.attrs["NumPart_ThisFile"] = counts
+    hd.attrs["NumPart_Total"] = counts
+    hd.attrs["NumPart_Total_HighWord"] = np.zeros(7, dtype=np.uint32)
+    hd.attrs["MassTable"] = np.zeros(7)
+    hd.attrs["NumFilesPerSnapshot"] = np.array([1], dtype=np.int32)
+    hd.attrs["Redshift"] = np.array([0.0])
+
+
 def write_fake_snapshot(filename, time, box_size, dimension, coordinates, velocities, masses,
                         densities, pressures, gamma, smoothing_lengths=None, periodic=True):
     pos = pad3(coordinates)
@@ -29,15 +42,7 @@ def write_fake_snapshot(filename, time, box_size, dimension, coordinates, veloci
         hd = f.create_group("Header")
         counts = np.zeros(7, dtype=np.uint32)
         counts[0] = n
-        hd.attrs["BoxSize"] = np.broadcast_to(np.asarray(box_size, dtype=np.float64), (3,))
-        hd.attrs["Time"] = np.array([time], dtype=np.float64)
-        hd.attrs["Dimension"] = np.array([dimension], dtype=np.int32)
-        hd.attrs["NumPart_ThisFile"] = counts
-        hd.attrs["NumPart_Total"] = counts
-        hd.attrs["NumPart_Total_HighWord"] = np.zeros(7, dtype=np.uint32)
-        hd.attrs["MassTable"] = np.zeros(7)
-        hd.attrs["NumFilesPerSnapshot"] = np.array([1], dtype=np.int32)
-        hd.attrs["Redshift"] = np.array([0.0])
+        _header_attributes(hd, counts, box_size, time, dimension)
         f.create_group("HydroScheme").attrs["Adiabatic index"] = np.array([gamma])
         f.create_group("Parameters").attrs["InitialConditions:periodic"] = np.bytes_(
             "1" if periodic else "0")
@@ -84,15 +89,7 @@ def write_fake_particles(filename, time, box_size, groups, dimension=3, periodic
             if "ParticleIDs" not in fields:
                 g["ParticleIDs"] = np.arange(next_id, next_id + n, dtype=np.uint64)
             next_id += n
-        hd.attrs["BoxSize"] = np.broadcast_to(np.asarray(box_size, dtype=np.float64), (3,))
-        hd.attrs["Time"] = np.array([time], dtype=np.float64)
-        hd.attrs["Dimension"] = np.array([dimension], dtype=np.int32)
-        hd.attrs["NumPart_ThisFile"] = counts
-        hd.attrs["NumPart_Total"] = counts
-        hd.attrs["NumPart_Total_HighWord"] = np.zeros(7, dtype=np.uint32)
-        hd.attrs["MassTable"] = np.zeros(7)
-        hd.attrs["NumFilesPerSnapshot"] = np.array([1], dtype=np.int32)
-        hd.attrs["Redshift"] = np.array([0.0])
+        _header_attributes(hd, counts, box_size, time, dimension)
         if gamma is not None:
             f.create_group("HydroScheme").attrs["Adiabatic index"] = np.array([gamma])
         pg = f.create_group("Parameters")

@@ -15,6 +15,10 @@ if(KESTREL_NATIVE)
 endif()
 
 if(KESTREL_SANITIZE)
+  # -O1 with line tables only: stack traces keep file and line, and the build takes half the
+  # time of -O2 -g (measured 2026-12-13: the 3D SPH solver 68 s against 136 s), which is what
+  # keeps CI inside its budget; the tests run slower under -O1, but by less than that.
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -g1 -DNDEBUG")
   target_compile_options(kestrel_flags INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(kestrel_flags INTERFACE -fsanitize=address,undefined)

@@ -5,7 +5,10 @@
 //   compute_multipoles(t) for every task node t  (P2M at leaves, M2M upwards, bottom-up)
 //   -> combine_top_multipoles                      (M2M for the nodes above the task nodes)
 //   -> gravity_interactions(t) for every task node t with active particles
-//   -> gravity_downward_pass(t)  -> after(t) (kick_gravity, if given).
+//   -> gravity_downward_pass(t)  -> after(t) (kick_gravity, if given)
+//   -> gravity_done                                (no work: what other solvers' tasks wait on).
+// The tasks go into the caller's graph: in a step with SPH, into the SPH step's graph, where
+// they run alongside the density and force tasks (tasks/sph_solver.hpp).
 // gravity_interactions(t) is a gather: a dual walk of (target node B under t, source node A)
 // pairs, started from (t, root) — every particle of the tree is accounted for exactly once, by
 // an M2L onto B (when the acceptance criterion holds) or by P2P between leaves. The walk
@@ -41,6 +44,17 @@ extern template std::unique_ptr<GravityForces> make_fmm_forces<4>(const GravityF
 extern template std::unique_ptr<GravityForces> make_fmm_forces<5>(const GravityForceSettings&);
 extern template std::unique_ptr<GravityForces> make_fmm_forces<6>(const GravityForceSettings&);
 }  // namespace gravity_detail
+
+GravityWorkCounts GravityForces::compute(const Octree& tree, const GravitySources& sources,
+                                         std::span<const std::uint8_t> active,
+                                         std::span<const double> a_previous,
+                                         const GravityResults& out, AfterTaskNode after) {
+  TaskGraph graph;
+  add_tasks(graph, tree, sources, active, a_previous, out, std::move(after));
+  graph.finalize();
+  graph.run(~0u);
+  return counts();
+}
 
 std::unique_ptr<GravityForces> make_gravity_forces(const GravityForceSettings& s) {
   using namespace gravity_detail;

@@ -12,6 +12,7 @@
 
 #include "domain/octree.hpp"
 #include "physics/gravity/gravity_parameters.hpp"
+#include "tasks/task_graph.hpp"
 
 namespace kestrel {
 
@@ -43,17 +44,28 @@ struct GravityWorkCounts {
 
 class GravityForces {
  public:
+  using AfterTaskNode = std::function<void(std::int32_t)>;
   virtual ~GravityForces() = default;
-  // Accelerations and potentials of the particles with active[i] != 0 (all of them if
-  // `active` is empty). `a_previous` holds each particle's |a| from its last force (the
-  // adaptive criterion's scale); empty, the geometric criterion with theta_cr is used. If
-  // given, `after(task_node)` runs (in a task of its own) once a task node's results are final.
-  virtual GravityWorkCounts compute(const Octree& tree, const GravitySources& sources,
-                                    std::span<const std::uint8_t> active,
-                                    std::span<const double> a_previous,
-                                    const GravityResults& out,
-                                    const std::function<void(std::int32_t)>& after = {}) = 0;
+  // Adds the tasks of one computation of the accelerations and potentials of the particles
+  // with active[i] != 0 (all of them if `active` is empty) to `graph`, and returns a task
+  // that completes once every result is final (the point another solver's tasks wait on).
+  // `a_previous` holds each particle's |a| from its last force (the adaptive criterion's
+  // scale); empty, the geometric criterion with theta_cr is used. If given, `after(t)` runs
+  // in a task of its own once task node t's results are final. The tree, the spans and the
+  // objects they view must stay valid until the graph has run.
+  virtual TaskId add_tasks(TaskGraph& graph, const Octree& tree, const GravitySources& sources,
+                           std::span<const std::uint8_t> active,
+                           std::span<const double> a_previous, const GravityResults& out,
+                           AfterTaskNode after = {}) = 0;
+  // The work done by the last computation (once its graph has run).
+  virtual GravityWorkCounts counts() const = 0;
   virtual const GravityForceSettings& settings() const = 0;
+
+  // add_tasks into a graph of its own, run at once.
+  GravityWorkCounts compute(const Octree& tree, const GravitySources& sources,
+                            std::span<const std::uint8_t> active,
+                            std::span<const double> a_previous, const GravityResults& out,
+                            AfterTaskNode after = {});
 };
 
 // The FMM at settings.order, or direct summation with settings.direct.

@@ -57,29 +57,31 @@ class FmmForces final : public GravityForces {
   explicit FmmForces(const GravityForceSettings& s) : settings_(s) {}
   const GravityForceSettings& settings() const override { return settings_; }
 
-  GravityWorkCounts compute(const Octree& tree, const GravitySources& sources,
-                            std::span<const std::uint8_t> active,
-                            std::span<const double> a_previous, const GravityResults& out,
-                            const std::function<void(std::int32_t)>& after) override {
+  GravityWorkCounts counts() const override { return {pairs_.load(), m2l_.load(), m2p_.load()}; }
+
+  TaskId add_tasks(TaskGraph& graph, const Octree& tree, const GravitySources& sources,
+                   std::span<const std::uint8_t> active, std::span<const double> a_previous,
+                   const GravityResults& out, AfterTaskNode after) override {
     tree_ = &tree;
-    src_ = &sources;
+    src_ = sources;
     active_ = active;
     a_previous_ = a_previous;
-    out_ = &out;
+    out_ = out;
+    after_ = std::move(after);
     pairs_ = 0;
     m2l_ = 0;
     m2p_ = 0;
-    if (tree.empty()) return {};
+    const TaskId done = graph.add(kinds::index<kinds::GravityDone>, 0, {});
+    if (tree.empty()) return done;
     const auto nodes = tree.nodes();
     summary_.assign(nodes.size(), NodeSummary{});
     if (!settings_.direct) {
       multipole_.resize(nodes.size());
       local_.resize(nodes.size());
     }
-    graph_.clear();
     const auto task_nodes = tree.task_nodes();
-    const TaskId combine = graph_.add(kinds::index<kinds::CombineTopMultipoles>, 0,
-                                      [this] { combine_top(); });
+    const TaskId combine = graph.add(kinds::index<kinds::CombineTopMultipoles>, 0,
+                                     [this] { combine_top(); });
     std::vector<std::uint8_t> has_active(task_nodes.size(), 0);
     for (std::size_t k = 0; k < task_nodes.size(); ++k) {
       const OctreeNode& t = nodes[task_nodes[k]];
@@ -92,28 +94,28 @@ class FmmForces final : public GravityForces {
     }
     for (std::size_t k = 0; k < task_nodes.size(); ++k) {
       const std::int32_t t = task_nodes[k];
-      const TaskId m = graph_.add(kinds::index<kinds::ComputeMultipoles>, t,
-                                  [this, t] { build_multipoles(t); });
-      graph_.add_dependency(m, combine);
+      const TaskId m = graph.add(kinds::index<kinds::ComputeMultipoles>, t,
+                                 [this, t] { build_multipoles(t); });
+      graph.add_dependency(m, combine);
     }
     for (std::size_t k = 0; k < task_nodes.size(); ++k) {
       if (!has_active[k]) continue;
       const std::int32_t t = task_nodes[k];
-      const TaskId w = graph_.add(kinds::index<kinds::GravityInteractions>, t,
-                                  [this, t] { interactions(t); });
-      const TaskId d = graph_.add(kinds::index<kinds::GravityDownwardPass>, t,
-                                  [this, t] { downward(t); });
-      graph_.add_dependency(combine, w);
-      graph_.add_dependency(w, d);
-      if (after) {
-        const TaskId a = graph_.add(kinds::index<kinds::KickGravity>, t,
-                                    [&after, t] { after(t); });
-        graph_.add_dependency(d, a);
+      const TaskId w = graph.add(kinds::index<kinds::GravityInteractions>, t,
+                                 [this, t] { interactions(t); });
+      const TaskId d = graph.add(kinds::index<kinds::GravityDownwardPass>, t,
+                                 [this, t] { downward(t); });
+      graph.add_dependency(combine, w);
+      graph.add_dependency(w, d);
+      TaskId last = d;
+      if (after_) {
+        last = graph.add(kinds::index<kinds::KickGravity>, t, [this, t] { after_(t); });
+        graph.add_dependency(d, last);
       }
+      graph.add_dependency(last, done);
     }
-    graph_.finalize();
-    graph_.run((1u << kinds::count) - 1u);
-    return {pairs_.load(), m2l_.load(), m2p_.load()};
+    graph.add_dependency(combine, done);
+    return done;
   }
 
  private:
@@ -123,7 +125,7 @@ class FmmForces final : public GravityForces {
   void summarise(std::int32_t index) {
     const OctreeNode& node = tree_->nodes()[index];
     NodeSummary& s = summary_[index];
-    const GravitySources& p = *src_;
+    const GravitySources& p = src_;
     s = NodeSummary{};
     s.a_min = INFINITY;
     if (node.leaf()) {
@@ -221,11 +223,11 @@ class FmmForces final : public GravityForces {
     for (std::int32_t i = B.begin; i < B.end; ++i) {
       if (!is_active(i)) continue;
       PairSum sum;
-      add_pairs(*src_, static_cast<std::size_t>(i), A.begin, A.end, sum);
-      out_->ax[i] += sum.ax;
-      out_->ay[i] += sum.ay;
-      out_->az[i] += sum.az;
-      out_->potential[i] += sum.potential;
+      add_pairs(src_, static_cast<std::size_t>(i), A.begin, A.end, sum);
+      out_.ax[i] += sum.ax;
+      out_.ay[i] += sum.ay;
+      out_.az[i] += sum.az;
+      out_.potential[i] += sum.potential;
       pairs += static_cast<std::uint64_t>(A.count());
     }
   }
@@ -243,7 +245,7 @@ class FmmForces final : public GravityForces {
                             std::uint64_t& m2p) {
     const OctreeNode& A = tree_->nodes()[a];
     const NodeSummary& s = summary_[a];
-    const GravitySources& p = *src_;
+    const GravitySources& p = src_;
     const double rx = p.x[i] - s.com[0], ry = p.y[i] - s.com[1], rz = p.z[i] - s.com[2];
     const double r2 = rx * rx + ry * ry + rz * rz;
     bool ok = s.radius * s.radius < r2;
@@ -301,10 +303,10 @@ class FmmForces final : public GravityForces {
         if (!is_active(i)) continue;
         PairSum sum;
         particle_interaction(i, a, sum, pairs, m2p);
-        out_->ax[i] += sum.ax;
-        out_->ay[i] += sum.ay;
-        out_->az[i] += sum.az;
-        out_->potential[i] += sum.potential;
+        out_.ax[i] += sum.ax;
+        out_.ay[i] += sum.ay;
+        out_.az[i] += sum.az;
+        out_.potential[i] += sum.potential;
       }
       return;
     }
@@ -317,7 +319,7 @@ class FmmForces final : public GravityForces {
 
   void zero_results(const OctreeNode& t) {
     for (std::int32_t i = t.begin; i < t.end; ++i)
-      if (is_active(i)) out_->ax[i] = out_->ay[i] = out_->az[i] = out_->potential[i] = 0.0;
+      if (is_active(i)) out_.ax[i] = out_.ay[i] = out_.az[i] = out_.potential[i] = 0.0;
   }
 
   void interactions(std::int32_t t) {
@@ -329,11 +331,11 @@ class FmmForces final : public GravityForces {
       for (std::int32_t i = node.begin; i < node.end; ++i) {
         if (!is_active(i)) continue;
         PairSum sum;
-        add_pairs(*src_, static_cast<std::size_t>(i), 0, n, sum);
-        out_->ax[i] = sum.ax;
-        out_->ay[i] = sum.ay;
-        out_->az[i] = sum.az;
-        out_->potential[i] = sum.potential;
+        add_pairs(src_, static_cast<std::size_t>(i), 0, n, sum);
+        out_.ax[i] = sum.ax;
+        out_.ay[i] = sum.ay;
+        out_.az[i] = sum.az;
+        out_.potential[i] = sum.potential;
         pairs += static_cast<std::uint64_t>(n - 1);
       }
     } else {
@@ -350,7 +352,7 @@ class FmmForces final : public GravityForces {
   void evaluate_leaf(std::int32_t leaf) {
     const OctreeNode& node = tree_->nodes()[leaf];
     const NodeSummary& s = summary_[leaf];
-    const GravitySources& p = *src_;
+    const GravitySources& p = src_;
     const double G = settings_.G;
     for (std::int32_t i = node.begin; i < node.end; ++i) {
       if (!is_active(i)) continue;
@@ -358,10 +360,10 @@ class FmmForces final : public GravityForces {
       if (!settings_.direct)
         f = g::evaluate_local<P>(local_[leaf], p.x[i] - s.com[0], p.y[i] - s.com[1],
                                  p.z[i] - s.com[2]);
-      out_->ax[i] = G * (out_->ax[i] + f.ax);
-      out_->ay[i] = G * (out_->ay[i] + f.ay);
-      out_->az[i] = G * (out_->az[i] + f.az);
-      out_->potential[i] = G * (out_->potential[i] + f.potential);
+      out_.ax[i] = G * (out_.ax[i] + f.ax);
+      out_.ay[i] = G * (out_.ay[i] + f.ay);
+      out_.az[i] = G * (out_.az[i] + f.az);
+      out_.potential[i] = G * (out_.potential[i] + f.potential);
     }
   }
 
@@ -373,10 +375,10 @@ class FmmForces final : public GravityForces {
         const double G = settings_.G;
         for (std::int32_t i = node.begin; i < node.end; ++i) {
           if (!is_active(i)) continue;
-          out_->ax[i] *= G;
-          out_->ay[i] *= G;
-          out_->az[i] *= G;
-          out_->potential[i] *= G;
+          out_.ax[i] *= G;
+          out_.ay[i] *= G;
+          out_.az[i] *= G;
+          out_.potential[i] *= G;
         }
       } else {
         evaluate_leaf(t);
@@ -397,15 +399,14 @@ class FmmForces final : public GravityForces {
 
   GravityForceSettings settings_;
   const Octree* tree_ = nullptr;
-  const GravitySources* src_ = nullptr;
+  GravitySources src_;
   std::span<const std::uint8_t> active_;
   std::span<const double> a_previous_;
-  const GravityResults* out_ = nullptr;
+  GravityResults out_;
+  AfterTaskNode after_;
   std::vector<NodeSummary> summary_;
   std::vector<g::Coefficients<P>> multipole_, local_;
   std::atomic<std::uint64_t> pairs_{0}, m2l_{0}, m2p_{0};
-
-  TaskGraph graph_;
 };
 
 

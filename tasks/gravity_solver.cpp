@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "tasks/task_kinds.hpp"
 #include "physics/gravity/softened_gravity.hpp"
 
 namespace kestrel {
@@ -118,12 +119,18 @@ class GravitySolverImpl final : public GravitySolver {
     if (settings_.self_gravity) {
       // The adaptive criterion needs |a|: a first pass with the geometric one gives it.
       if (settings_.forces.mac == MultipoleAcceptance::adaptive && !settings_.forces.direct) {
-        self_forces({}, {});
+        const GravitySources src{p_.x, p_.y, p_.z, p_.mass, p_.support};
+        forces_->compute(tree_, src, {}, {},
+                         GravityResults{p_.self_ax, p_.self_ay, p_.self_az, p_.self_potential});
         for (std::size_t i = 0; i < p_.size(); ++i) p_.a_self_norm[i] = self_norm(i);
+        have_norms_ = true;
       }
     }
-    advance_active(true);
-    gas_ = nullptr;
+    first_ = true;
+    rebuilt_ = false;
+    prepare_active();
+    run_own_graph();
+    finish_step();
   }
 
   IntegerTime next_end() const override { return next_end_; }
@@ -133,6 +140,12 @@ class GravitySolverImpl final : public GravitySolver {
   void step(std::int64_t step) override { step_to(step, next_end_, nullptr); }
 
   void step_to(std::int64_t step, IntegerTime ti_next, const HydroGas* gas) override {
+    begin_step(step, ti_next, gas);
+    run_own_graph();
+    finish_step();
+  }
+
+  void begin_step(std::int64_t step, IntegerTime ti_next, const HydroGas* gas) override {
     step_ = step;
     if (ti_next > next_end_ || ti_next <= ti_now_)
       throw PhysicsError("step " + std::to_string(step) +
@@ -157,14 +170,64 @@ class GravitySolverImpl final : public GravitySolver {
     mark_active();
     std::size_t count = 0;
     for (std::size_t i = 0; i < n; ++i) count += active_[i];
-    bool rebuilt = false;
+    rebuilt_ = false;
     if (static_cast<double>(count) > settings_.rebuild_frequency * static_cast<double>(n)) {
       rebuild();
-      rebuilt = true;
+      rebuilt_ = true;
       mark_active();
     }
-    advance_active(false);
-    last_.rebuilt = rebuilt;
+    first_ = false;
+    prepare_active();
+  }
+
+  TaskId add_step_tasks(TaskGraph& graph) override {
+    auto kick = [this](std::int32_t t) { kick_node(t, errors_, slot_of_[t]); };
+    if (settings_.self_gravity) {
+      const GravitySources src{p_.x, p_.y, p_.z, p_.mass, p_.support};
+      const GravityResults out{p_.self_ax, p_.self_ay, p_.self_az, p_.self_potential};
+      const TaskId done = forces_->add_tasks(
+          graph, tree_, src, active_,
+          have_norms_ ? std::span<const double>(p_.a_self_norm) : std::span<const double>(),
+          out, kick);
+      have_norms_ = true;
+      return done;
+    }
+    // An external potential alone: a kick task per task node.
+    const TaskId done = graph.add(task_kinds::index<task_kinds::GravityDone>, 0, {});
+    for (std::int32_t t : tree_.task_nodes()) {
+      const TaskId k =
+          graph.add(task_kinds::index<task_kinds::KickGravity>, t, [kick, t] { kick(t); });
+      graph.add_dependency(k, done);
+    }
+    return done;
+  }
+
+  void finish_step() override {
+    for (const auto& e : errors_)
+      if (!e.empty()) throw PhysicsError(e);
+    if (settings_.time.global_time_step) {
+      int bin = max_time_bin;
+      for (std::size_t i = 0; i < p_.size(); ++i)
+        if (!is_hydro_gas(i)) bin = std::min<int>(bin, p_.bin[i]);
+      for (std::size_t i = 0; i < p_.size(); ++i) p_.bin[i] = static_cast<TimeBin>(bin);
+    }
+    // Without particles of its own to kick, the solver never ends a step before the run does.
+    IntegerTime next = max_integer_time;
+    bool own = false;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      if (is_hydro_gas(i)) continue;
+      own = true;
+      if (active_[i]) first_half_kick(i);
+      next = std::min(next, p_.ti_end[i]);
+    }
+    next_end_ = own ? next : std::numeric_limits<IntegerTime>::max();
+    const GravityWorkCounts counts = settings_.self_gravity ? forces_->counts() : GravityWorkCounts{};
+    last_ = StepStatistics{};
+    last_.active = active_count_;
+    last_.min_bin = first_ ? 0 : min_bin_;
+    last_.max_bin = first_ ? 0 : max_bin_;
+    last_.interactions = counts.particle_pairs + counts.multipole_to_local;
+    last_.rebuilt = rebuilt_;
     gas_ = nullptr;
   }
 
@@ -295,19 +358,6 @@ class GravitySolverImpl final : public GravitySolver {
     ++rebuilds_;
   }
 
-  GravityWorkCounts self_forces(std::span<const std::uint8_t> active,
-                                const std::function<void(std::int32_t)>& after) {
-    const GravitySources src{p_.x, p_.y, p_.z, p_.mass, p_.support};
-    const bool adaptive_ready = have_norms_;
-    const GravityResults out{p_.self_ax, p_.self_ay, p_.self_az, p_.self_potential};
-    const auto counts = forces_->compute(tree_, src, active,
-                                         adaptive_ready ? std::span<const double>(p_.a_self_norm)
-                                                        : std::span<const double>(),
-                                         out, after);
-    have_norms_ = true;
-    return counts;
-  }
-
   // Kick, new bin and first half kick of the active particles of task node `t`.
   void kick_node(std::int32_t t, std::vector<std::string>& errors, std::size_t slot) {
     const OctreeNode& node = tree_.nodes()[t];
@@ -385,53 +435,31 @@ class GravitySolverImpl final : public GravitySolver {
                                                            : std::string(" at the start"));
   }
 
-  // Forces, kicks and new bins of the active particles; then the next end.
-  void advance_active(bool first) {
+  // Before the force tasks of a step: the error slots of the task nodes and the bins of the
+  // steps that end now (for the step log).
+  void prepare_active() {
     const auto task_nodes = tree_.task_nodes();
-    std::vector<std::string> errors(task_nodes.size());
-    std::vector<std::int32_t> slot_of(tree_.nodes().size(), -1);
+    errors_.assign(task_nodes.size(), std::string());
+    slot_of_.assign(tree_.nodes().size(), -1);
     for (std::size_t k = 0; k < task_nodes.size(); ++k)
-      slot_of[task_nodes[k]] = static_cast<std::int32_t>(k);
-    // Bins of the steps that end now, for the step log.
-    int min_bin = max_time_bin + 1, max_bin = -1;
-    std::uint64_t count = 0;
+      slot_of_[task_nodes[k]] = static_cast<std::int32_t>(k);
+    min_bin_ = max_time_bin + 1;
+    max_bin_ = -1;
+    active_count_ = 0;
     for (std::size_t i = 0; i < p_.size(); ++i)
       if (active_[i] && !is_hydro_gas(i)) {
-        ++count;
-        min_bin = std::min<int>(min_bin, p_.bin[i]);
-        max_bin = std::max<int>(max_bin, p_.bin[i]);
+        ++active_count_;
+        min_bin_ = std::min<int>(min_bin_, p_.bin[i]);
+        max_bin_ = std::max<int>(max_bin_, p_.bin[i]);
       }
-    auto kick = [&](std::int32_t t) { kick_node(t, errors, slot_of[t]); };
-    GravityWorkCounts counts;
-    if (settings_.self_gravity) {
-      counts = self_forces(active_, kick);
-    } else {
-      tbb::parallel_for(std::size_t{0}, task_nodes.size(),
-                        [&](std::size_t k) { kick(task_nodes[k]); });
-    }
-    for (const auto& e : errors)
-      if (!e.empty()) throw PhysicsError(e);
-    if (settings_.time.global_time_step) {
-      int bin = max_time_bin;
-      for (std::size_t i = 0; i < p_.size(); ++i)
-        if (!is_hydro_gas(i)) bin = std::min<int>(bin, p_.bin[i]);
-      for (std::size_t i = 0; i < p_.size(); ++i) p_.bin[i] = static_cast<TimeBin>(bin);
-    }
-    // Without particles of its own to kick, the solver never ends a step before the run does.
-    IntegerTime next = max_integer_time;
-    bool own = false;
-    for (std::size_t i = 0; i < p_.size(); ++i) {
-      if (is_hydro_gas(i)) continue;
-      own = true;
-      if (active_[i]) first_half_kick(i);
-      next = std::min(next, p_.ti_end[i]);
-    }
-    next_end_ = own ? next : std::numeric_limits<IntegerTime>::max();
-    last_ = StepStatistics{};
-    last_.active = count;
-    last_.min_bin = first ? 0 : min_bin;
-    last_.max_bin = first ? 0 : max_bin;
-    last_.interactions = counts.particle_pairs + counts.multipole_to_local;
+  }
+
+  // The force and kick tasks of a step in a graph of their own.
+  void run_own_graph() {
+    TaskGraph graph;
+    add_step_tasks(graph);
+    graph.finalize();
+    graph.run(~0u);
   }
 
   GravitySolverSettings settings_;
@@ -444,6 +472,13 @@ class GravitySolverImpl final : public GravitySolver {
   std::int64_t rebuilds_ = 0, step_ = 0;
   bool have_norms_ = false;
   StepStatistics last_;
+  // Between begin_step and finish_step: an error message per task node (the first of its
+  // particles), the slot of each task node, and the step log's counts.
+  std::vector<std::string> errors_;
+  std::vector<std::int32_t> slot_of_;
+  std::uint64_t active_count_ = 0;
+  int min_bin_ = 0, max_bin_ = 0;
+  bool first_ = false, rebuilt_ = false;
   std::size_t gas_count_ = 0;
   const HydroGas* gas_ = nullptr;              // during a step with the SPH solver's gas
   std::vector<std::uint32_t> gas_position_;    // SPH index of each initial-conditions index

@@ -21,6 +21,7 @@
 #include "domain/particles.hpp"
 #include "physics/gravity/external_potentials.hpp"
 #include "tasks/gravity_forces.hpp"
+#include "tasks/task_graph.hpp"
 #include "tasks/time_stepping.hpp"
 
 namespace kestrel {
@@ -73,8 +74,18 @@ class GravitySolver {
   // The earliest end of a step of the particles this solver kicks.
   virtual IntegerTime next_end() const = 0;
   virtual void step(std::int64_t step) = 0;
-  // A step to `ti` (<= next_end()), with the SPH solver's gas (gas_from_hydro).
+  // A step to `ti` (<= next_end()), with the SPH solver's gas (gas_from_hydro): begin_step,
+  // the tasks of add_step_tasks in a graph of their own, finish_step.
   virtual void step_to(std::int64_t step, IntegerTime ti, const HydroGas* gas) = 0;
+  // The same step in three parts, so that its tasks can run in another solver's graph (the
+  // SPH step's, alongside its density and force tasks). begin_step drifts, takes the gas
+  // (which must stay valid until finish_step) and rebuilds the tree if due; add_step_tasks
+  // adds the force and kick tasks and returns the task after which every acceleration of the
+  // step is written (gas ones included); finish_step, once the graph has run, reports the
+  // first error, and gives the next step's first half kicks and the next end.
+  virtual void begin_step(std::int64_t step, IntegerTime ti, const HydroGas* gas) = 0;
+  virtual TaskId add_step_tasks(TaskGraph& graph) = 0;
+  virtual void finish_step() = 0;
   virtual const StepStatistics& last_step() const = 0;
   virtual std::int64_t rebuild_count() const = 0;
   // The state at physical time t: positions drifted and velocities predicted to t, written

@@ -7,6 +7,7 @@
 #include <span>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -16,6 +17,7 @@
 #include "domain/box.hpp"
 #include "domain/cell_tree.hpp"
 #include "domain/particles.hpp"
+#include "tasks/task_graph.hpp"
 #include "tasks/time_stepping.hpp"
 #include "physics/hydro/equation_of_state.hpp"
 #include "physics/hydro/sph_equations.hpp"
@@ -60,8 +62,14 @@ class HydroSolver {
   // The earliest end of a particle's step: the time the next step() goes to.
   virtual IntegerTime next_end() const = 0;
   virtual IntegerTime current_time() const = 0;
+  // Work of another solver that runs in the graph of an SPH step (gravity on the gas). Called
+  // once the step's particle order is final (after the drift and a rebuild, if one is due),
+  // before the graph is frozen: adds its tasks and returns the task after which every
+  // gravitational acceleration of the gas (gravity_accelerations()) is written. The second
+  // half kicks wait on it; density and force tasks run alongside.
+  using CoScheduledTasks = std::function<TaskId(TaskGraph&)>;
   // Advances to next_end(); `step` numbers the step in messages.
-  virtual void step(std::int64_t step) = 0;
+  virtual void step(std::int64_t step, const CoScheduledTasks& with = {}) = 0;
   virtual const StepStatistics& last_step() const = 0;
 
   // The gas state at physical time t (every particle drifted, velocities and energies
@@ -72,7 +80,8 @@ class HydroSolver {
   virtual void predicted_positions(double t, std::span<double> x, std::span<double> y,
                                    std::span<double> z) const = 0;
   // Where the gravity solver writes the gravitational accelerations (with
-  // SphSolverSettings::gravity; fields().ic_index keys the particles).
+  // SphSolverSettings::gravity; fields().ic_index keys the particles), for the active
+  // particles before their second half kick, which adds them to the hydrodynamic ones.
   virtual std::array<std::span<double>, 3> gravity_accelerations() = 0;
 
   virtual const SphFields& fields() const = 0;

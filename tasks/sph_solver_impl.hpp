@@ -166,7 +166,7 @@ class SphSolverImpl final : public HydroSolver {
   IntegerTime next_end() const override { return next_end_; }
   IntegerTime current_time() const override { return now_; }
 
-  void step(std::int64_t step_number) override {
+  void step(std::int64_t step_number, const CoScheduledTasks& with) override {
     if (next_end_ > max_integer_time || next_end_ <= now_)
       throw PhysicsError("step " + std::to_string(step_number) +
                          ": no particle has a step ending after the current time");
@@ -186,7 +186,9 @@ class SphSolverImpl final : public HydroSolver {
       stats_.rebuilt = true;
     }
     force_rebuild_ = false;
+    co_scheduled_ = with ? &with : nullptr;
     run_step_graph(density_phase | force_phase | (limiter_ ? limiter_phase : 0u));
+    co_scheduled_ = nullptr;
     force_rebuild_ = collect_reports(step_number);
     finish_step();
   }
@@ -494,6 +496,11 @@ class SphSolverImpl final : public HydroSolver {
                                [this, cu] { kick_first_half(cu); });
       }
     }
+    // Another solver's tasks (gravity on the gas): the second half kicks wait for them.
+    if (force && co_scheduled_) {
+      const TaskId done = (*co_scheduled_)(graph_);
+      for (std::int32_t c : active_cells_) graph_.add_dependency(done, ids_[c].kick2);
+    }
     if (limiter)
       for (std::int32_t c : needed_cells_) {
         const auto cu = static_cast<std::size_t>(c);
@@ -609,6 +616,11 @@ class SphSolverImpl final : public HydroSolver {
     for (std::int32_t ii = cell.begin; ii < cell.end; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       if (!is_active(i)) continue;
+      if (gravity_) {  // written by the gravity solver's tasks, which this task waits for
+        fields_.ax[i] += fields_.gravity_ax[i];
+        fields_.ay[i] += fields_.gravity_ay[i];
+        fields_.az[i] += fields_.gravity_az[i];
+      }
       kick_particle(i, half_step(i));
       ++report.active;
       // The bin of the step that ended, from its length (a woken step is shorter than 2^bin;
@@ -935,11 +947,6 @@ class SphSolverImpl final : public HydroSolver {
         fields_.ax[i] = f.ax;
         fields_.ay[i] = f.ay;
         fields_.az[i] = f.az;
-        if (gravity_) {  // set by the gravity solver before the step
-          fields_.ax[i] += fields_.gravity_ax[i];
-          fields_.ay[i] += fields_.gravity_ay[i];
-          fields_.az[i] += fields_.gravity_az[i];
-        }
         fields_.du_dt[i] = settings_.eos.isothermal() ? 0.0 : f.du_dt;
         fields_.v_sig[i] = f.v_sig;
         fields_.xsph_x[i] = f.xsph_x;
@@ -1112,6 +1119,7 @@ class SphSolverImpl final : public HydroSolver {
   std::vector<BoundingBox> leaf_box_;         // written by the drift of the leaf's cell
   std::vector<double> leaf_reach_squared_;    // written by the drift and ghost of its cell
   TaskGraph graph_;
+  const CoScheduledTasks* co_scheduled_ = nullptr;  // during step(): another solver's tasks
   bool gravity_ = false;  // gravity on the gas (SphSolverSettings::gravity)
   std::vector<CellTasks> ids_;
   std::vector<CellReport> reports_;

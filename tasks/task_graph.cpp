@@ -80,7 +80,7 @@ void TaskGraph::run(std::uint32_t active_kinds, std::span<const std::uint8_t> ac
       if (remaining[s].fetch_sub(1, std::memory_order_acq_rel) == 1) launch(s);
   };
   launch = [&](TaskId t) {
-    if (!is_active(t)) {
+    if (!is_active(t) || !body_[t]) {  // also a task without a body (a join point)
       complete(t);
       return;
     }

@@ -1,6 +1,6 @@
 // A task graph with explicit dependencies, run on oneTBB: each task holds a count of unfinished
 // predecessors; the last predecessor to finish spawns it into a tbb::task_group. Tasks not
-// active in a run pass their completion straight on, without a thread hop or a timer.
+// active in a run (and join points without a body) pass their completion straight on, without a thread hop or a timer.
 #pragma once
 
 #include <atomic>
@@ -24,6 +24,7 @@ class TaskGraph {
  public:
   using Body = std::function<void()>;
 
+  // A task with an empty body does no work: it is a join point that others can wait on.
   TaskId add(int kind, std::int32_t cell, Body body);
   // `later` waits for `earlier` (each pair once).
   void add_dependency(TaskId earlier, TaskId later);

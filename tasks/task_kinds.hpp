@@ -79,6 +79,12 @@ struct KickGravity {
   static constexpr std::string_view writes = "velocities, time bins of its active particles";
 };
 
+struct GravityDone {  // a join point without work
+  static constexpr std::string_view name = "gravity_done";
+  static constexpr std::string_view reads = "nothing (waits for every kick_gravity of the step)";
+  static constexpr std::string_view writes = "nothing (the SPH kicks wait on it)";
+};
+
 template <class... Kinds>
 struct KindList {
   static constexpr std::size_t size = sizeof...(Kinds);
@@ -98,7 +104,7 @@ struct KindList {
 // All task kinds, in the order of a step.
 using All = KindList<DriftParticles, ComputeDensity, FinishDensity, ComputeForce, KickSecondHalf,
                      ComputeTimeStep, KickFirstHalf, LimitTimeStep, ComputeMultipoles,
-                     CombineTopMultipoles, GravityInteractions, GravityDownwardPass, KickGravity>;
+                     CombineTopMultipoles, GravityInteractions, GravityDownwardPass, KickGravity, GravityDone>;
 
 template <class K>
 inline constexpr int index = All::index_of<K>();

@@ -479,7 +479,7 @@ HydroGas Simulation::gas_for_gravity(IntegerTime ti, bool all_active) {
   const Timeline timeline(params_.time_integration.time_begin, params_.time_integration.time_end);
   hydro_->predicted_positions(timeline.physical_time(ti), gas_x_, gas_y_, gas_z_);
   const SphFields& f = hydro_->fields();
-  if (!all_active && hydro_->next_end() == ti)
+  if (!all_active)  // no gas particle's step ends at ti unless the SPH solver steps to it
     for (std::size_t i = 0; i < n; ++i) gas_active_[i] = f.ti_end[i] == ti;
   const auto a = hydro_->gravity_accelerations();
   return HydroGas{gas_x_, gas_y_, gas_z_, f.ic_index, gas_active_, a[0], a[1], a[2]};
@@ -572,17 +572,27 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
       r.interactions += s.interactions;
     };
     if (hydro_ && gravity_) {
-      // Gravity first, for the gas whose step ends now (and the particles it kicks itself);
-      // then the SPH step, whose force loop adds it.
-      const bool gas_active = hydro_->next_end() == ti_next;
-      const HydroGas gas = gas_for_gravity(ti_next, false);
-      gravity_->step_to(step, ti_next, &gas);
-      add_to_record(gravity_->last_step());
-      if (gas_active) {
+      if (hydro_->next_end() == ti_next) {
+        // One graph: the gravity tasks (for the active gas and the particles the gravity
+        // solver kicks itself) run in the SPH step's graph, alongside its density and force
+        // tasks; the SPH second half kicks wait for them. The gas is taken once the SPH step
+        // has drifted (and rebuilt, which reorders it).
+        HydroGas gas;
+        const HydroSolver::CoScheduledTasks gravity_tasks = [&](TaskGraph& graph) {
+          gas = gas_for_gravity(ti_next, false);
+          gravity_->begin_step(step, ti_next, &gas);
+          return gravity_->add_step_tasks(graph);
+        };
         if (task_dump_step && *task_dump_step == step)
           hydro_->dump_next_step("task_dump_step_" + std::to_string(step));
-        hydro_->step(step);
+        hydro_->step(step, gravity_tasks);
+        gravity_->finish_step();
+        add_to_record(gravity_->last_step());
         add_to_record(hydro_->last_step());
+      } else {  // only collisionless particles are due: gravity alone
+        const HydroGas gas = gas_for_gravity(ti_next, false);
+        gravity_->step_to(step, ti_next, &gas);
+        add_to_record(gravity_->last_step());
       }
     } else if (hydro_) {
       if (task_dump_step && *task_dump_step == step)

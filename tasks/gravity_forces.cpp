@@ -48,9 +48,10 @@ extern template std::unique_ptr<GravityForces> make_fmm_forces<6>(const GravityF
 GravityWorkCounts GravityForces::compute(const Octree& tree, const GravitySources& sources,
                                          std::span<const std::uint8_t> active,
                                          std::span<const double> a_previous,
-                                         const GravityResults& out, AfterTaskNode after) {
+                                         const GravityResults& out, AfterTaskNode after,
+                                         const SourceDrift* drift) {
   TaskGraph graph;
-  add_tasks(graph, tree, sources, active, a_previous, out, std::move(after));
+  add_tasks(graph, tree, sources, active, a_previous, out, std::move(after), drift);
   graph.finalize();
   graph.run(~0u);
   return counts();

@@ -36,10 +36,24 @@ struct GravityResults {
   std::span<double> ax, ay, az, potential;
 };
 
+// How the sources moved since the last computation of the same GravityForces: every particle
+// drifted by v dt with the velocities given, which changed since only for the particles active
+// in that computation (their kicks came after it). With it, task nodes without active
+// particles now or then skip P2M and M2M: their centres of mass move with their mean
+// velocity (exact for particles on straight lines) and their radii grow by dt times the
+// largest speed relative to it (a bound), while their moments are kept (as SWIFT drifts its
+// multipoles; the moments' own change is the approximation).
+struct SourceDrift {
+  std::span<const double> vx, vy, vz;  // tree order, the velocities of the drift
+  double dt = 0.0;                     // since the last computation
+  bool same_tree = false;              // no rebuild (and no reordering) since then
+};
+
 struct GravityWorkCounts {
   std::uint64_t particle_pairs = 0;     // P2P (or direct) pair evaluations
   std::uint64_t multipole_to_local = 0; // M2L interactions
   std::uint64_t multipole_to_particle = 0; // M2P interactions
+  std::uint64_t particles_in_multipoles = 0; // particles whose P2M was computed (not drifted)
 };
 
 class GravityForces {
@@ -51,12 +65,13 @@ class GravityForces {
   // that completes once every result is final (the point another solver's tasks wait on).
   // `a_previous` holds each particle's |a| from its last force (the adaptive criterion's
   // scale); empty, the geometric criterion with theta_cr is used. If given, `after(t)` runs
-  // in a task of its own once task node t's results are final. The tree, the spans and the
-  // objects they view must stay valid until the graph has run.
+  // in a task of its own once task node t's results are final. With `drift` (and a previous
+  // computation that had one), the multipoles of quiet task nodes are drifted, not rebuilt.
+  // The tree, the spans and the objects they view must stay valid until the graph has run.
   virtual TaskId add_tasks(TaskGraph& graph, const Octree& tree, const GravitySources& sources,
                            std::span<const std::uint8_t> active,
                            std::span<const double> a_previous, const GravityResults& out,
-                           AfterTaskNode after = {}) = 0;
+                           AfterTaskNode after = {}, const SourceDrift* drift = nullptr) = 0;
   // The work done by the last computation (once its graph has run).
   virtual GravityWorkCounts counts() const = 0;
   virtual const GravityForceSettings& settings() const = 0;
@@ -65,7 +80,7 @@ class GravityForces {
   GravityWorkCounts compute(const Octree& tree, const GravitySources& sources,
                             std::span<const std::uint8_t> active,
                             std::span<const double> a_previous, const GravityResults& out,
-                            AfterTaskNode after = {});
+                            AfterTaskNode after = {}, const SourceDrift* drift = nullptr);
 };
 
 // The FMM at settings.order, or direct summation with settings.direct.

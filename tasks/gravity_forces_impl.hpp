@@ -6,6 +6,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <memory>
@@ -29,6 +30,8 @@ struct NodeSummary {
   double max_support = 0;  // largest softening support
   double a_min = 0;        // smallest |a_previous| of the active particles
   std::int32_t active = 0; // active particles
+  double v_com[3] = {0, 0, 0};  // mass-weighted mean velocity (with a SourceDrift)
+  double v_spread = 0;          // largest |v - v_com| of its particles
 };
 
 // Adds the softened field of particles [jb, je) to target i (per unit G), skipping i itself.
@@ -57,11 +60,14 @@ class FmmForces final : public GravityForces {
   explicit FmmForces(const GravityForceSettings& s) : settings_(s) {}
   const GravityForceSettings& settings() const override { return settings_; }
 
-  GravityWorkCounts counts() const override { return {pairs_.load(), m2l_.load(), m2p_.load()}; }
+  GravityWorkCounts counts() const override {
+    return {pairs_.load(), m2l_.load(), m2p_.load(), in_multipoles_.load()};
+  }
 
   TaskId add_tasks(TaskGraph& graph, const Octree& tree, const GravitySources& sources,
                    std::span<const std::uint8_t> active, std::span<const double> a_previous,
-                   const GravityResults& out, AfterTaskNode after) override {
+                   const GravityResults& out, AfterTaskNode after,
+                   const SourceDrift* drift) override {
     tree_ = &tree;
     src_ = sources;
     active_ = active;
@@ -71,15 +77,25 @@ class FmmForces final : public GravityForces {
     pairs_ = 0;
     m2l_ = 0;
     m2p_ = 0;
+    in_multipoles_ = 0;
     const TaskId done = graph.add(kinds::index<kinds::GravityDone>, 0, {});
     if (tree.empty()) return done;
     const auto nodes = tree.nodes();
-    summary_.assign(nodes.size(), NodeSummary{});
+    const auto task_nodes = tree.task_nodes();
+    // Quiet task nodes drift their summaries: possible on the same tree, after a computation
+    // that recorded the velocities, for the nodes active neither now nor then.
+    const bool can_drift = drift && drift->same_tree && velocities_recorded_ &&
+                           summary_.size() == nodes.size() &&
+                           was_active_.size() == task_nodes.size();
+    velocities_ = drift ? std::array{drift->vx, drift->vy, drift->vz}
+                        : std::array<std::span<const double>, 3>{};
+    velocities_recorded_ = drift != nullptr;
+    drift_dt_ = drift ? drift->dt : 0.0;
+    if (!can_drift) summary_.assign(nodes.size(), NodeSummary{});
     if (!settings_.direct) {
       multipole_.resize(nodes.size());
       local_.resize(nodes.size());
     }
-    const auto task_nodes = tree.task_nodes();
     const TaskId combine = graph.add(kinds::index<kinds::CombineTopMultipoles>, 0,
                                      [this] { combine_top(); });
     std::vector<std::uint8_t> has_active(task_nodes.size(), 0);
@@ -94,10 +110,14 @@ class FmmForces final : public GravityForces {
     }
     for (std::size_t k = 0; k < task_nodes.size(); ++k) {
       const std::int32_t t = task_nodes[k];
-      const TaskId m = graph.add(kinds::index<kinds::ComputeMultipoles>, t,
-                                 [this, t] { build_multipoles(t); });
+      const bool rebuild = !can_drift || has_active[k] || was_active_[k];
+      const TaskId m = rebuild ? graph.add(kinds::index<kinds::ComputeMultipoles>, t,
+                                           [this, t] { build_multipoles(t); })
+                               : graph.add(kinds::index<kinds::DriftMultipoles>, t,
+                                           [this, t] { drift_multipoles(t); });
       graph.add_dependency(m, combine);
     }
+    was_active_ = has_active;
     for (std::size_t k = 0; k < task_nodes.size(); ++k) {
       if (!has_active[k]) continue;
       const std::int32_t t = task_nodes[k];
@@ -154,6 +174,25 @@ class FmmForces final : public GravityForces {
       }
       s.radius = std::sqrt(r2);
       if (!settings_.direct) multipole_[index] = M;
+      in_multipoles_ += static_cast<std::uint64_t>(node.count());
+      if (velocities_recorded_) {
+        const auto& [vx, vy, vz] = velocities_;
+        double vcx = 0, vcy = 0, vcz = 0;
+        for (std::int32_t i = node.begin; i < node.end; ++i) {
+          vcx += p.mass[i] * vx[i];
+          vcy += p.mass[i] * vy[i];
+          vcz += p.mass[i] * vz[i];
+        }
+        s.v_com[0] = vcx / m;
+        s.v_com[1] = vcy / m;
+        s.v_com[2] = vcz / m;
+        double w2 = 0;
+        for (std::int32_t i = node.begin; i < node.end; ++i) {
+          const double wx = vx[i] - s.v_com[0], wy = vy[i] - s.v_com[1], wz = vz[i] - s.v_com[2];
+          w2 = std::max(w2, wx * wx + wy * wy + wz * wz);
+        }
+        s.v_spread = std::sqrt(w2);
+      }
       return;
     }
     double m = 0, cx = 0, cy = 0, cz = 0;
@@ -179,6 +218,40 @@ class FmmForces final : public GravityForces {
       if (!settings_.direct) g::add_shifted_multipole<P>(M, multipole_[node.first_child + c], sx, sy, sz);
     }
     if (!settings_.direct) multipole_[index] = M;
+    if (velocities_recorded_) {
+      double vcx = 0, vcy = 0, vcz = 0;
+      for (int c = 0; c < node.child_count; ++c) {
+        const NodeSummary& k = summary_[node.first_child + c];
+        vcx += k.mass * k.v_com[0];
+        vcy += k.mass * k.v_com[1];
+        vcz += k.mass * k.v_com[2];
+      }
+      s.v_com[0] = vcx / m;
+      s.v_com[1] = vcy / m;
+      s.v_com[2] = vcz / m;
+      for (int c = 0; c < node.child_count; ++c) {
+        const NodeSummary& k = summary_[node.first_child + c];
+        const double wx = k.v_com[0] - s.v_com[0], wy = k.v_com[1] - s.v_com[1],
+                     wz = k.v_com[2] - s.v_com[2];
+        s.v_spread = std::max(s.v_spread, std::sqrt(wx * wx + wy * wy + wz * wz) + k.v_spread);
+      }
+    }
+  }
+
+  // A quiet task node's nodes over drift_dt_: the centre of mass moves with the mean velocity
+  // (exact: its particles move on straight lines with unchanged velocities), the radius grows
+  // by the largest relative speed (a bound on every particle's distance from it); the moments
+  // about the centre are kept.
+  void drift_multipoles(std::int32_t t) {
+    auto drift = [this](std::int32_t j) {
+      NodeSummary& s = summary_[j];
+      for (int d = 0; d < 3; ++d) s.com[d] += s.v_com[d] * drift_dt_;
+      s.radius += s.v_spread * drift_dt_;
+    };
+    const OctreeNode& node = tree_->nodes()[t];
+    drift(t);
+    if (!node.leaf())
+      for (std::int32_t j = node.first_child; j < node.descendants_end; ++j) drift(j);
   }
 
   void build_multipoles(std::int32_t t) {
@@ -406,7 +479,13 @@ class FmmForces final : public GravityForces {
   AfterTaskNode after_;
   std::vector<NodeSummary> summary_;
   std::vector<g::Coefficients<P>> multipole_, local_;
-  std::atomic<std::uint64_t> pairs_{0}, m2l_{0}, m2p_{0};
+  std::atomic<std::uint64_t> pairs_{0}, m2l_{0}, m2p_{0}, in_multipoles_{0};
+  // For drifting: the velocities of this computation (recorded in the summaries), the time
+  // since the last one, and which task nodes had active particles in it.
+  std::array<std::span<const double>, 3> velocities_{};
+  bool velocities_recorded_ = false;
+  double drift_dt_ = 0.0;
+  std::vector<std::uint8_t> was_active_;
 };
 
 

@@ -128,6 +128,8 @@ class GravitySolverImpl final : public GravitySolver {
     }
     first_ = true;
     rebuilt_ = false;
+    drift_ = SourceDrift{p_.vx, p_.vy, p_.vz, 0.0, false};
+    use_drift_ = !settings_.gas_from_hydro || gas_count_ == 0;
     prepare_active();
     run_own_graph();
     finish_step();
@@ -161,6 +163,7 @@ class GravitySolverImpl final : public GravitySolver {
       }
     });
     ti_now_ = ti_next;
+    since_forces_ = dt;
     gas_ = gas;
     auto mark_active = [&] {
       for (std::size_t i = 0; i < n; ++i)
@@ -176,6 +179,11 @@ class GravitySolverImpl final : public GravitySolver {
       rebuilt_ = true;
       mark_active();
     }
+    // Since the last forces every particle moved on a straight line with its velocity, except
+    // the SPH solver's gas (XSPH, pending moves, its own kicks): only without such gas may the
+    // FMM drift the multipoles of quiet task nodes.
+    drift_ = SourceDrift{p_.vx, p_.vy, p_.vz, since_forces_, !rebuilt_};
+    use_drift_ = !settings_.gas_from_hydro || gas_count_ == 0;
     first_ = false;
     prepare_active();
   }
@@ -188,7 +196,7 @@ class GravitySolverImpl final : public GravitySolver {
       const TaskId done = forces_->add_tasks(
           graph, tree_, src, active_,
           have_norms_ ? std::span<const double>(p_.a_self_norm) : std::span<const double>(),
-          out, kick);
+          out, kick, use_drift_ ? &drift_ : nullptr);
       have_norms_ = true;
       return done;
     }
@@ -479,6 +487,9 @@ class GravitySolverImpl final : public GravitySolver {
   std::uint64_t active_count_ = 0;
   int min_bin_ = 0, max_bin_ = 0;
   bool first_ = false, rebuilt_ = false;
+  double since_forces_ = 0.0;   // physical time since the last step's forces
+  SourceDrift drift_;           // how the sources moved since then
+  bool use_drift_ = false;
   std::size_t gas_count_ = 0;
   const HydroGas* gas_ = nullptr;              // during a step with the SPH solver's gas
   std::vector<std::uint32_t> gas_position_;    // SPH index of each initial-conditions index

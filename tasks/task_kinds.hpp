@@ -58,6 +58,11 @@ struct ComputeMultipoles {
   static constexpr std::string_view reads = "positions, masses, softenings of its task node";
   static constexpr std::string_view writes = "centres of mass, sizes, multipoles (P2M, M2M) of its nodes";
 };
+struct DriftMultipoles {  // instead of ComputeMultipoles for a task node without active particles
+  static constexpr std::string_view name = "drift_multipoles";
+  static constexpr std::string_view reads = "mean velocities and velocity spreads of its nodes";
+  static constexpr std::string_view writes = "centres of mass and radii of its nodes";
+};
 struct CombineTopMultipoles {
   static constexpr std::string_view name = "combine_top_multipoles";
   static constexpr std::string_view reads = "multipoles of the task nodes";
@@ -104,7 +109,7 @@ struct KindList {
 // All task kinds, in the order of a step.
 using All = KindList<DriftParticles, ComputeDensity, FinishDensity, ComputeForce, KickSecondHalf,
                      ComputeTimeStep, KickFirstHalf, LimitTimeStep, ComputeMultipoles,
-                     CombineTopMultipoles, GravityInteractions, GravityDownwardPass, KickGravity, GravityDone>;
+                     DriftMultipoles, CombineTopMultipoles, GravityInteractions, GravityDownwardPass, KickGravity, GravityDone>;
 
 template <class K>
 inline constexpr int index = All::index_of<K>();

@@ -390,6 +390,78 @@ TEST(GravityTree, ActiveSubsetAndThreadCountDoNotChangeResults) {
   }
 }
 
+TEST(GravityTree, QuietTaskNodesDriftTheirMultipoles) {
+  // Particles on straight lines: after a computation with every particle active, two steps of
+  // dt = 0.01 with a tenth of them active (the first task nodes in tree order). In the second,
+  // the task nodes active neither then nor now drift their centres and radii instead of
+  // recomputing their moments; the forces stay as accurate as a fresh computation's.
+  PointSet p = plummer(4000, 31, 0.01);
+  const std::size_t n = p.size();
+  std::vector<std::size_t> order;
+  const Octree tree = Octree::build(p.x, p.y, p.z, {16, 200}, order);
+  for (auto* a : {&p.x, &p.y, &p.z, &p.m, &p.h}) {
+    auto c = *a;
+    for (std::size_t i = 0; i < n; ++i) (*a)[i] = c[order[i]];
+  }
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::vector<double> vx(n), vy(n), vz(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    vx[i] = u(rng);
+    vy[i] = u(rng);
+    vz[i] = u(rng);
+  }
+  GravityForceSettings s;
+  s.mac = MultipoleAcceptance::geometric;
+  s.theta_cr = 0.5;
+  auto forces = make_gravity_forces(s);
+  Field f(n);
+  const GravitySources src{p.x, p.y, p.z, p.m, p.h};
+  const GravityResults out{f.ax, f.ay, f.az, f.pot};
+  SourceDrift drift{vx, vy, vz, 0.0, false};
+  EXPECT_EQ(forces->compute(tree, src, {}, {}, out, {}, &drift).particles_in_multipoles, n);
+  std::vector<std::uint8_t> active(n, 0);
+  for (std::size_t i = 0; i < n / 10; ++i) active[i] = 1;
+  const double dt = 0.01;
+  for (int step = 1; step <= 2; ++step) {
+    for (std::size_t i = 0; i < n; ++i) {
+      p.x[i] += vx[i] * dt;
+      p.y[i] += vy[i] * dt;
+      p.z[i] += vz[i] * dt;
+    }
+    drift = SourceDrift{vx, vy, vz, dt, true};
+    const GravityWorkCounts c = forces->compute(tree, src, active, {}, out, {}, &drift);
+    if (step == 1) {  // every task node was active in the last computation
+      EXPECT_EQ(c.particles_in_multipoles, n);
+    } else {
+      EXPECT_GT(c.particles_in_multipoles, 0u);
+      EXPECT_LT(c.particles_in_multipoles, n / 4);
+    }
+  }
+  // Against direct summation at the drifted positions, and a fresh FMM there.
+  const Field exact = direct(p);
+  Field fresh(n);
+  make_gravity_forces(s)->compute(tree, src, active, {},
+                                  GravityResults{fresh.ax, fresh.ay, fresh.az, fresh.pot});
+  auto active_errors = [&](const Field& a) {
+    Field x(0), r(0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!active[i]) continue;
+      for (auto [to, from] : {std::pair{&x.ax, &a.ax}, {&x.ay, &a.ay}, {&x.az, &a.az},
+                              {&r.ax, &exact.ax}, {&r.ay, &exact.ay}, {&r.az, &exact.az}})
+        to->push_back((*from)[i]);
+    }
+    return relative_errors(x, r);
+  };
+  // Measured (2026-12-13): drifted P50 1.80e-4, P99 1.28e-3; fresh P50 1.73e-4, P99 9.96e-4.
+  // Bounds: 1.5 x the drifted ones, and within 1.5x of the fresh computation's.
+  const auto e_drifted = active_errors(f), e_fresh = active_errors(fresh);
+  EXPECT_LT(percentile(e_drifted, 0.99), 1.9e-3);
+  EXPECT_LT(percentile(e_drifted, 0.5), 2.7e-4);
+  EXPECT_LT(percentile(e_drifted, 0.99), 1.5 * percentile(e_fresh, 0.99));
+  EXPECT_LT(percentile(e_drifted, 0.5), 1.5 * percentile(e_fresh, 0.5));
+}
+
 
 namespace {
 

@@ -3,15 +3,26 @@
 # list is kept in sync by hand.
 
 # A GoogleTest executable linked to every library layer, registered with ctest.
+# kestrel_add_gtest(name sources... [LONG gtest_pattern]): with LONG, the tests matching the
+# pattern (gtest's --gtest_filter syntax) are a ctest entry of their own, name_long, labelled
+# `long` (so it runs beside the rest, and the sanitizer suite, `ctest -LE long`, leaves it out).
 function(kestrel_add_gtest name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "LONG" "")
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE kestrel_app kestrel_io kestrel_domain kestrel_physics
                                         kestrel_core GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     KESTREL_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     KESTREL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     KESTREL_EXECUTABLE="$<TARGET_FILE:kestrel>")
-  add_test(NAME ${name} COMMAND ${name})
+  if(arg_LONG)
+    add_test(NAME ${name} COMMAND ${name} --gtest_filter=-${arg_LONG})
+    add_test(NAME ${name}_long COMMAND ${name} --gtest_filter=${arg_LONG})
+    set_tests_properties(${name}_long PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+                                                 LABELS long)
+  else()
+    add_test(NAME ${name} COMMAND ${name})
+  endif()
   set_tests_properties(${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endfunction()
 

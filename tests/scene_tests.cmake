@@ -126,3 +126,9 @@ add_test(NAME scene_determinism
                  "--ic=--nx 24" --threads 1 --threads 2)
 set_tests_properties(scene_determinism PROPERTIES TIMEOUT 120 LABELS scene PROCESSORS 2
                      ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
+
+# Scene tests whose code paths other scenes run too (the global step's branch, the 2D solver),
+# labelled `long`: the sanitizer suite (`ctest -LE long`, several times slower) leaves them out.
+# Sanitizer times measured 2026-12-13: 54 s, 20 s, 19 s.
+set_property(TEST scene_sedov_3d_global_step scene_noh_2d scene_gresho_2d
+             APPEND PROPERTY LABELS long)

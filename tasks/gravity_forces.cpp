@@ -1,21 +1,28 @@
 // The FMM on the gravity octree and direct summation, as tasks (the class is in
 // gravity_forces_impl.hpp, instantiated per order in gravity_forces_order_*.cpp).
 //
-// A call builds one graph:
-//   compute_multipoles(t) for every task node t  (P2M at leaves, M2M upwards, bottom-up)
+// A call adds to a graph:
+//   compute_multipoles(t) for every task node t  (P2M at leaves, M2M upwards, bottom-up), or
+//     drift_multipoles(t) for a quiet one (with a SourceDrift: centres and radii moved)
 //   -> combine_top_multipoles                      (M2M for the nodes above the task nodes)
-//   -> gravity_interactions(t) for every task node t with active particles
-//   -> gravity_downward_pass(t)  -> after(t) (kick_gravity, if given)
+//   -> for every task node t with active particles, a chain:
+//        gravity_long_range(t) -> gravity_self(t) -> gravity_pair(t, u) for each near u
+//        -> gravity_downward_pass(t) -> after(t) (kick_gravity, if given)
 //   -> gravity_done                                (no work: what other solvers' tasks wait on).
+// The near task nodes of t are those whose cubes touch or overlap t's (on a regular grid, t and
+// its 26 neighbours). Every interaction task is a gather: a dual walk of (target
+// node B under t, source node A) pairs; gravity_long_range(t) starts from (t, root), skips the
+// near task nodes and always opens the top nodes holding one; gravity_self(t) and
+// gravity_pair(t, u) also start from (t, root) but take only the sources of t or u (so the
+// target is split as in one walk over the whole tree). Together every particle of the tree is
+// accounted for exactly once, by an M2L onto B (when the acceptance criterion holds), an M2P,
+// or P2P between leaves. The walk splits the larger of the two nodes (Dehnen 2002, sec. 3.2),
+// always a source when the target is a leaf. The downward pass shifts the local expansions
+// down to the leaves (L2L) and evaluates them at the active particles (L2P). Nothing outside t
+// is written, and the chain and each walk have a fixed order, so the sums do not depend on
+// scheduling. With Gravity:direct, one gravity_direct_sums(t) replaces the chain's walks.
 // The tasks go into the caller's graph: in a step with SPH, into the SPH step's graph, where
 // they run alongside the density and force tasks (tasks/sph_solver.hpp).
-// gravity_interactions(t) is a gather: a dual walk of (target node B under t, source node A)
-// pairs, started from (t, root) — every particle of the tree is accounted for exactly once, by
-// an M2L onto B (when the acceptance criterion holds) or by P2P between leaves. The walk
-// splits the larger of the two nodes (Dehnen 2002, sec. 3.2), always a source when the target
-// is a leaf. The downward pass shifts the local expansions down to the leaves (L2L) and
-// evaluates them at the active particles (L2P). Nothing outside t is written, and the walk's
-// order is fixed, so the sums do not depend on scheduling.
 //
 // Acceptance of (B, A), with R = |com_B - com_A| and r the largest distance of a node's
 // particles from its centre of mass:

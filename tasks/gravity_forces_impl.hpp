@@ -118,15 +118,35 @@ class FmmForces final : public GravityForces {
       graph.add_dependency(m, combine);
     }
     was_active_ = has_active;
+    near_.assign(nodes.size(), {});
     for (std::size_t k = 0; k < task_nodes.size(); ++k) {
       if (!has_active[k]) continue;
       const std::int32_t t = task_nodes[k];
-      const TaskId w = graph.add(kinds::index<kinds::GravityInteractions>, t,
-                                 [this, t] { interactions(t); });
+      // Direct summation: one task. The FMM: the long-range part (the tree without the task
+      // nodes near t), then t with itself and with each near task node, in a fixed order
+      // (each writes t's sums; the chain keeps them deterministic).
+      TaskId previous;
+      if (settings_.direct) {
+        previous = graph.add(kinds::index<kinds::GravityDirectSums>, t,
+                             [this, t] { direct_sums(t); });
+        graph.add_dependency(combine, previous);
+      } else {
+        near_[t] = near_task_nodes(t);
+        previous = graph.add(kinds::index<kinds::GravityLongRange>, t,
+                             [this, t] { long_range(t); });
+        graph.add_dependency(combine, previous);
+        for (std::int32_t u : near_[t]) {
+          const TaskId w =
+              u == t ? graph.add(kinds::index<kinds::GravitySelf>, t, [this, t] { near_field(t, t); })
+                     : graph.add(kinds::index<kinds::GravityPair>, t,
+                                 [this, t, u] { near_field(t, u); });
+          graph.add_dependency(previous, w);
+          previous = w;
+        }
+      }
       const TaskId d = graph.add(kinds::index<kinds::GravityDownwardPass>, t,
                                  [this, t] { downward(t); });
-      graph.add_dependency(combine, w);
-      graph.add_dependency(w, d);
+      graph.add_dependency(previous, d);
       TaskId last = d;
       if (after_) {
         last = graph.add(kinds::index<kinds::KickGravity>, t, [this, t] { after_(t); });
@@ -312,16 +332,47 @@ class FmmForces final : public GravityForces {
     return error < settings_.epsilon_fmm * a_target;
   }
 
+  // Which sources a walk from (t, root) takes. The long-range walk: all but the near task
+  // nodes of t (`skip`, sorted); a near-field walk: only task node `only`. A node is skipped if
+  // none of its sources count, opened (never accepted as a whole) if some do and some not,
+  // taken otherwise. Both start from the root so that the target is split exactly as in one
+  // walk over the whole tree (starting a pair walk at (t, u) accepted more M2L onto large
+  // targets: the 99th percentile error doubled, measured).
+  struct WalkSources {
+    std::span<const std::int32_t> skip;
+    std::int32_t only = -1;
+  };
+  enum class SourceRule { take, skip, open };
+  SourceRule source_rule(const WalkSources& w, std::int32_t a) const {
+    const OctreeNode& A = tree_->nodes()[a];
+    if (w.only >= 0) {
+      if (A.task_node >= 0) return A.task_node == w.only ? SourceRule::take : SourceRule::skip;
+      return w.only >= A.first_child && w.only < A.descendants_end ? SourceRule::open
+                                                                   : SourceRule::skip;
+    }
+    if (w.skip.empty()) return SourceRule::take;
+    if (A.task_node >= 0)  // a task node or below one
+      return A.task_node == a && std::binary_search(w.skip.begin(), w.skip.end(), a)
+                 ? SourceRule::skip
+                 : SourceRule::take;
+    // A top node: its descendants are [first_child, descendants_end).
+    const auto first = std::lower_bound(w.skip.begin(), w.skip.end(), A.first_child);
+    return first != w.skip.end() && *first < A.descendants_end ? SourceRule::open
+                                                               : SourceRule::take;
+  }
+
   // Particle i against source node A (the target's leaf failed the test with A): M2P where
   // the test holds with r_B = 0, P2P at leaves.
-  void particle_interaction(std::int32_t i, std::int32_t a, PairSum& sum, std::uint64_t& pairs,
-                            std::uint64_t& m2p) {
+  void particle_interaction(std::int32_t i, std::int32_t a, const WalkSources& near,
+                            PairSum& sum, std::uint64_t& pairs, std::uint64_t& m2p) {
+    const SourceRule rule = source_rule(near, a);
+    if (rule == SourceRule::skip) return;
     const OctreeNode& A = tree_->nodes()[a];
     const NodeSummary& s = summary_[a];
     const GravitySources& p = src_;
     const double rx = p.x[i] - s.com[0], ry = p.y[i] - s.com[1], rz = p.z[i] - s.com[2];
     const double r2 = rx * rx + ry * ry + rz * rz;
-    bool ok = s.radius * s.radius < r2;
+    bool ok = rule == SourceRule::take && s.radius * s.radius < r2;
     if (ok) {
       const double r = std::sqrt(r2);
       ok = r - s.radius >= std::max(p.support[i], s.max_support) &&
@@ -349,15 +400,17 @@ class FmmForces final : public GravityForces {
       return;
     }
     for (int c = 0; c < A.child_count; ++c)
-      particle_interaction(i, A.first_child + c, sum, pairs, m2p);
+      particle_interaction(i, A.first_child + c, near, sum, pairs, m2p);
   }
 
-  void interact(std::int32_t b, std::int32_t a, std::uint64_t& pairs, std::uint64_t& m2l,
-                std::uint64_t& m2p) {
+  void interact(std::int32_t b, std::int32_t a, const WalkSources& near, std::uint64_t& pairs,
+                std::uint64_t& m2l, std::uint64_t& m2p) {
     if (summary_[b].active == 0) return;
+    const SourceRule rule = source_rule(near, a);
+    if (rule == SourceRule::skip) return;
     const auto nodes = tree_->nodes();
     double rx, ry, rz;
-    if (accept(b, a, rx, ry, rz)) {
+    if (rule == SourceRule::take && accept(b, a, rx, ry, rz)) {
       g::add_multipole_to_local<P>(local_[b], multipole_[a], rx, ry, rz);
       ++m2l;
       return;
@@ -375,7 +428,7 @@ class FmmForces final : public GravityForces {
       for (std::int32_t i = B.begin; i < B.end; ++i) {
         if (!is_active(i)) continue;
         PairSum sum;
-        particle_interaction(i, a, sum, pairs, m2p);
+        particle_interaction(i, a, near, sum, pairs, m2p);
         out_.ax[i] += sum.ax;
         out_.ay[i] += sum.ay;
         out_.az[i] += sum.az;
@@ -384,10 +437,40 @@ class FmmForces final : public GravityForces {
       return;
     }
     if (!A.leaf() && summary_[a].radius >= summary_[b].radius) {
-      for (int c = 0; c < A.child_count; ++c) interact(b, A.first_child + c, pairs, m2l, m2p);
+      for (int c = 0; c < A.child_count; ++c)
+        interact(b, A.first_child + c, near, pairs, m2l, m2p);
     } else {
-      for (int c = 0; c < B.child_count; ++c) interact(B.first_child + c, a, pairs, m2l, m2p);
+      for (int c = 0; c < B.child_count; ++c)
+        interact(B.first_child + c, a, near, pairs, m2l, m2p);
     }
+  }
+
+  // The task nodes whose cubes touch or overlap t's (t included), in index order: a
+  // gravity_self and gravity_pair tasks each. From the root, pruning nodes whose cube does not
+  // touch t's (their task nodes do not either). The long-range walk must open every top node
+  // holding a near task node, so a wider neighbourhood costs time: within one or two cube
+  // widths of t the FMM on 1e5 particles took 1.06x and 2.2x the time of this choice
+  // (measured 2026-12-13).
+  std::vector<std::int32_t> near_task_nodes(std::int32_t t) const {
+    const auto nodes = tree_->nodes();
+    const OctreeNode& T = nodes[t];
+    std::vector<std::int32_t> near, stack{0};
+    while (!stack.empty()) {
+      const std::int32_t a = stack.back();
+      stack.pop_back();
+      const OctreeNode& A = nodes[a];
+      double gap = 0;
+      for (int d = 0; d < 3; ++d)
+        gap = std::max(gap, std::abs(A.centre[d] - T.centre[d]) - A.half_width - T.half_width);
+      if (gap >= 0.01 * std::max(A.half_width, T.half_width)) continue;
+      if (A.task_node == a) {
+        near.push_back(a);
+        continue;
+      }
+      for (int c = 0; c < A.child_count; ++c) stack.push_back(A.first_child + c);
+    }
+    std::sort(near.begin(), near.end());
+    return near;
   }
 
   void zero_results(const OctreeNode& t) {
@@ -395,28 +478,48 @@ class FmmForces final : public GravityForces {
       if (is_active(i)) out_.ax[i] = out_.ay[i] = out_.az[i] = out_.potential[i] = 0.0;
   }
 
-  void interactions(std::int32_t t) {
+  void zero_sums(std::int32_t t) {
     const OctreeNode& node = tree_->nodes()[t];
     zero_results(node);
-    std::uint64_t pairs = 0, m2l = 0, m2p = 0;
-    if (settings_.direct) {
-      const std::int32_t n = tree_->nodes()[0].end;
-      for (std::int32_t i = node.begin; i < node.end; ++i) {
-        if (!is_active(i)) continue;
-        PairSum sum;
-        add_pairs(src_, static_cast<std::size_t>(i), 0, n, sum);
-        out_.ax[i] = sum.ax;
-        out_.ay[i] = sum.ay;
-        out_.az[i] = sum.az;
-        out_.potential[i] = sum.potential;
-        pairs += static_cast<std::uint64_t>(n - 1);
-      }
-    } else {
-      local_[t] = {};
-      if (!node.leaf())
-        for (std::int32_t j = node.first_child; j < node.descendants_end; ++j) local_[j] = {};
-      interact(t, 0, pairs, m2l, m2p);
+    if (settings_.direct) return;
+    local_[t] = {};
+    if (!node.leaf())
+      for (std::int32_t j = node.first_child; j < node.descendants_end; ++j) local_[j] = {};
+  }
+
+  void direct_sums(std::int32_t t) {
+    const OctreeNode& node = tree_->nodes()[t];
+    std::uint64_t pairs = 0;
+    const std::int32_t n = tree_->nodes()[0].end;
+    for (std::int32_t i = node.begin; i < node.end; ++i) {
+      if (!is_active(i)) continue;
+      PairSum sum;
+      add_pairs(src_, static_cast<std::size_t>(i), 0, n, sum);
+      out_.ax[i] = sum.ax;
+      out_.ay[i] = sum.ay;
+      out_.az[i] = sum.az;
+      out_.potential[i] = sum.potential;
+      pairs += static_cast<std::uint64_t>(n - 1);
     }
+    pairs_ += pairs;
+  }
+
+  // The first of t's interaction tasks: zeroes its sums, then walks from (t, root) leaving out
+  // the near task nodes.
+  void long_range(std::int32_t t) {
+    zero_sums(t);
+    std::uint64_t pairs = 0, m2l = 0, m2p = 0;
+    interact(t, 0, WalkSources{.skip = near_[t]}, pairs, m2l, m2p);
+    pairs_ += pairs;
+    m2l_ += m2l;
+    m2p_ += m2p;
+  }
+
+  // t against the near task node u (u == t: the self task): the walk from (t, root) that takes
+  // only u's sources.
+  void near_field(std::int32_t t, std::int32_t u) {
+    std::uint64_t pairs = 0, m2l = 0, m2p = 0;
+    interact(t, 0, WalkSources{.only = u}, pairs, m2l, m2p);
     pairs_ += pairs;
     m2l_ += m2l;
     m2p_ += m2p;
@@ -486,6 +589,8 @@ class FmmForces final : public GravityForces {
   bool velocities_recorded_ = false;
   double drift_dt_ = 0.0;
   std::vector<std::uint8_t> was_active_;
+  // Per active task node (indexed by node): its near task nodes, which get pair tasks.
+  std::vector<std::vector<std::int32_t>> near_;
 };
 
 

@@ -68,10 +68,25 @@ struct CombineTopMultipoles {
   static constexpr std::string_view reads = "multipoles of the task nodes";
   static constexpr std::string_view writes = "multipoles of the nodes above them (M2M)";
 };
-struct GravityInteractions {
-  static constexpr std::string_view name = "gravity_interactions";
-  static constexpr std::string_view reads = "multipoles and particles of the whole tree";
-  static constexpr std::string_view writes = "local expansions (M2L) and P2P sums of its task node";
+struct GravityDirectSums {  // Gravity:direct
+  static constexpr std::string_view name = "gravity_direct_sums";
+  static constexpr std::string_view reads = "positions, masses, softenings of every particle";
+  static constexpr std::string_view writes = "accelerations, potentials of its active particles";
+};
+struct GravityLongRange {
+  static constexpr std::string_view name = "gravity_long_range";
+  static constexpr std::string_view reads = "multipoles and particles of the tree but its near task nodes";
+  static constexpr std::string_view writes = "local expansions (M2L) and M2P/P2P sums of its task node";
+};
+struct GravitySelf {
+  static constexpr std::string_view name = "gravity_self";
+  static constexpr std::string_view reads = "multipoles and particles of its task node";
+  static constexpr std::string_view writes = "local expansions and P2P sums of its task node";
+};
+struct GravityPair {
+  static constexpr std::string_view name = "gravity_pair";
+  static constexpr std::string_view reads = "multipoles and particles of a near task node";
+  static constexpr std::string_view writes = "local expansions and P2P sums of its task node";
 };
 struct GravityDownwardPass {
   static constexpr std::string_view name = "gravity_downward_pass";
@@ -109,7 +124,9 @@ struct KindList {
 // All task kinds, in the order of a step.
 using All = KindList<DriftParticles, ComputeDensity, FinishDensity, ComputeForce, KickSecondHalf,
                      ComputeTimeStep, KickFirstHalf, LimitTimeStep, ComputeMultipoles,
-                     DriftMultipoles, CombineTopMultipoles, GravityInteractions, GravityDownwardPass, KickGravity, GravityDone>;
+                     DriftMultipoles, CombineTopMultipoles, GravityDirectSums,
+                     GravityLongRange, GravitySelf, GravityPair, GravityDownwardPass, KickGravity,
+                     GravityDone>;
 
 template <class K>
 inline constexpr int index = All::index_of<K>();

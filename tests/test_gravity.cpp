@@ -350,6 +350,28 @@ TEST(GravityTree, FmmForcesAgainstDirectSummation) {
   }
 }
 
+TEST(GravityTree, EverySourceCountsOnce) {
+  // With theta_cr = 0.05 and order 6 the walks (long-range, self and pair tasks of 15 task
+  // nodes) leave almost everything to P2P and the rest to expansions of error ~1e-8: any source
+  // missed or counted twice would show as an error of order 1e-3. Measured (2026-12-13): P99
+  // 4.0e-11, largest 2.1e-10.
+  PointSet p = plummer(3000, 9, 0.01);
+  GravityForceSettings s;
+  s.direct = true;
+  Octree tree;
+  const Field exact = tree_field(p, s, tree);
+  GravityForceSettings f;
+  f.order = 6;
+  f.mac = MultipoleAcceptance::geometric;
+  f.theta_cr = 0.05;
+  PointSet q = p;
+  Octree t2;
+  const auto e = relative_errors(tree_field(q, f, t2), exact);
+  EXPECT_GT(t2.task_nodes().size(), 8u);
+  EXPECT_LT(percentile(e, 0.99), 1e-10);
+  EXPECT_LT(e.back(), 1e-9);
+}
+
 TEST(GravityTree, ActiveSubsetAndThreadCountDoNotChangeResults) {
   PointSet p = plummer(4000, 21, 0.01);
   GravityForceSettings s;

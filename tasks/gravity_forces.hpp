@@ -29,6 +29,10 @@ struct GravityForceSettings {
 // Newtonian).
 struct GravitySources {
   std::span<const double> x, y, z, mass, support;
+  // If given, called (from any task, any number of times) before the particles of a task node
+  // are read: the owner drifts them to the current time on the first call (positions of task
+  // nodes nobody reads stay where they were; their multipoles are drifted, SourceDrift).
+  std::function<void(std::int32_t task_node)> make_current;
 };
 
 // Written for the active particles only: acceleration and specific potential (self-gravity).

@@ -276,6 +276,7 @@ class FmmForces final : public GravityForces {
 
   void build_multipoles(std::int32_t t) {
     const OctreeNode& node = tree_->nodes()[t];
+    make_current(node);
     if (!node.leaf())
       for (std::int32_t j = node.descendants_end - 1; j >= node.first_child; --j) summarise(j);
     summarise(t);
@@ -309,10 +310,16 @@ class FmmForces final : public GravityForces {
     return small_enough(error, B.a_min);
   }
 
+  // Before P2P with leaf A: its task node's particles at the current time.
+  void make_current(const OctreeNode& A) const {
+    if (src_.make_current) src_.make_current(A.task_node);
+  }
+
   void pair_interaction(std::int32_t b, std::int32_t a, std::uint64_t& pairs) {
     const auto nodes = tree_->nodes();
     const OctreeNode& B = nodes[b];
     const OctreeNode& A = nodes[a];
+    make_current(A);
     for (std::int32_t i = B.begin; i < B.end; ++i) {
       if (!is_active(i)) continue;
       PairSum sum;
@@ -395,6 +402,7 @@ class FmmForces final : public GravityForces {
       return;
     }
     if (A.leaf()) {
+      make_current(A);
       add_pairs(p, static_cast<std::size_t>(i), A.begin, A.end, sum);
       pairs += static_cast<std::uint64_t>(A.count());
       return;
@@ -489,6 +497,8 @@ class FmmForces final : public GravityForces {
 
   void direct_sums(std::int32_t t) {
     const OctreeNode& node = tree_->nodes()[t];
+    if (src_.make_current)
+      for (std::int32_t u : tree_->task_nodes()) src_.make_current(u);
     std::uint64_t pairs = 0;
     const std::int32_t n = tree_->nodes()[0].end;
     for (std::int32_t i = node.begin; i < node.end; ++i) {

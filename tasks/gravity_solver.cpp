@@ -13,9 +13,11 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <thread>
 #include <vector>
 
 #include "core/error.hpp"
@@ -84,6 +86,7 @@ class GravitySolverImpl final : public GravitySolver {
     }
     if (s.self_gravity) forces_ = make_gravity_forces(s.forces);
     gas_count_ = store.gas.size();
+    own_count_ = n - (s.gas_from_hydro ? gas_count_ : 0);
     active_.assign(n, 1);
     rebuild();
   }
@@ -116,6 +119,9 @@ class GravitySolverImpl final : public GravitySolver {
     ti_now_ = 0;
     gas_ = gas;
     if (gas) take_gas_positions(*gas, true);
+    active_nodes_.resize(tree_.task_nodes().size());
+    for (std::size_t k = 0; k < active_nodes_.size(); ++k)
+      active_nodes_[k] = static_cast<std::int32_t>(k);
     if (settings_.self_gravity) {
       // The adaptive criterion needs |a|: a first pass with the geometric one gives it.
       if (settings_.forces.mac == MultipoleAcceptance::adaptive && !settings_.forces.direct) {
@@ -129,7 +135,7 @@ class GravitySolverImpl final : public GravitySolver {
     first_ = true;
     rebuilt_ = false;
     drift_ = SourceDrift{p_.vx, p_.vy, p_.vz, 0.0, false};
-    use_drift_ = !settings_.gas_from_hydro || gas_count_ == 0;
+    use_drift_ = !has_hydro_gas();
     prepare_active();
     run_own_graph();
     finish_step();
@@ -152,38 +158,32 @@ class GravitySolverImpl final : public GravitySolver {
     if (ti_next > next_end_ || ti_next <= ti_now_)
       throw PhysicsError("step " + std::to_string(step) +
                          ": the gravity solver was asked to step to a time it cannot reach");
-    const double dt = timeline_.physical_time(ti_next) - timeline_.physical_time(ti_now_);
-    const std::size_t n = p_.size();
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& r) {
-      for (std::size_t i = r.begin(); i < r.end(); ++i) {
-        if (is_hydro_gas(i)) continue;
-        p_.x[i] += p_.vx[i] * dt;
-        p_.y[i] += p_.vy[i] * dt;
-        p_.z[i] += p_.vz[i] * dt;
-      }
-    });
+    since_forces_ = timeline_.physical_time(ti_next) - timeline_.physical_time(ti_now_);
     ti_now_ = ti_next;
-    since_forces_ = dt;
     gas_ = gas;
-    auto mark_active = [&] {
-      for (std::size_t i = 0; i < n; ++i)
-        if (!is_hydro_gas(i)) active_[i] = p_.ti_end[i] == ti_now_;
-      if (gas) take_gas_positions(*gas, false);
-    };
-    mark_active();
+    // Particles are drifted per task node when a task reads them (make_current); only the
+    // task nodes with particles due now are scanned.
+    for (std::size_t k = 0; k < node_drift_.size(); ++k)
+      node_state_[k].store(node_drift_[k] == ti_now_ ? current : stale, std::memory_order_relaxed);
+    mark_active(false);
     std::size_t count = 0;
-    for (std::size_t i = 0; i < n; ++i) count += active_[i];
+    for (std::int32_t k : active_nodes_) {
+      const OctreeNode& node = tree_.nodes()[tree_.task_nodes()[k]];
+      for (std::int32_t i = node.begin; i < node.end; ++i) count += active_[i];
+    }
     rebuilt_ = false;
-    if (static_cast<double>(count) > settings_.rebuild_frequency * static_cast<double>(n)) {
+    if (static_cast<double>(count) >
+        settings_.rebuild_frequency * static_cast<double>(p_.size())) {
+      drift_every_node();
       rebuild();
       rebuilt_ = true;
-      mark_active();
+      mark_active(true);
     }
     // Since the last forces every particle moved on a straight line with its velocity, except
     // the SPH solver's gas (XSPH, pending moves, its own kicks): only without such gas may the
     // FMM drift the multipoles of quiet task nodes.
     drift_ = SourceDrift{p_.vx, p_.vy, p_.vz, since_forces_, !rebuilt_};
-    use_drift_ = !settings_.gas_from_hydro || gas_count_ == 0;
+    use_drift_ = !has_hydro_gas();
     first_ = false;
     prepare_active();
   }
@@ -191,7 +191,8 @@ class GravitySolverImpl final : public GravitySolver {
   TaskId add_step_tasks(TaskGraph& graph) override {
     auto kick = [this](std::int32_t t) { kick_node(t, errors_, slot_of_[t]); };
     if (settings_.self_gravity) {
-      const GravitySources src{p_.x, p_.y, p_.z, p_.mass, p_.support};
+      const GravitySources src{p_.x, p_.y, p_.z, p_.mass, p_.support,
+                               [this](std::int32_t t) { make_current(slot_of_[t]); }};
       const GravityResults out{p_.self_ax, p_.self_ay, p_.self_az, p_.self_potential};
       const TaskId done = forces_->add_tasks(
           graph, tree_, src, active_,
@@ -200,12 +201,16 @@ class GravitySolverImpl final : public GravitySolver {
       have_norms_ = true;
       return done;
     }
-    // An external potential alone: a kick task per task node.
+    // An external potential alone: a kick task per task node with active particles.
     const TaskId done = graph.add(task_kinds::index<task_kinds::GravityDone>, 0, {});
-    for (std::int32_t t : tree_.task_nodes()) {
-      const TaskId k =
-          graph.add(task_kinds::index<task_kinds::KickGravity>, t, [kick, t] { kick(t); });
-      graph.add_dependency(k, done);
+    for (std::int32_t k : active_nodes_) {
+      const std::int32_t t = tree_.task_nodes()[k];
+      const TaskId kick_task = graph.add(task_kinds::index<task_kinds::KickGravity>, t,
+                                         [this, kick, k, t] {
+                                           make_current(k);
+                                           kick(t);
+                                         });
+      graph.add_dependency(kick_task, done);
     }
     return done;
   }
@@ -219,16 +224,16 @@ class GravitySolverImpl final : public GravitySolver {
         if (!is_hydro_gas(i)) bin = std::min<int>(bin, p_.bin[i]);
       for (std::size_t i = 0; i < p_.size(); ++i) p_.bin[i] = static_cast<TimeBin>(bin);
     }
+    for (std::int32_t k : active_nodes_) {
+      const OctreeNode& node = tree_.nodes()[tree_.task_nodes()[k]];
+      for (std::int32_t i = node.begin; i < node.end; ++i)
+        if (active_[i] && !is_hydro_gas(i)) first_half_kick(i);
+      node_end_[k] = earliest_end(node);
+    }
     // Without particles of its own to kick, the solver never ends a step before the run does.
     IntegerTime next = max_integer_time;
-    bool own = false;
-    for (std::size_t i = 0; i < p_.size(); ++i) {
-      if (is_hydro_gas(i)) continue;
-      own = true;
-      if (active_[i]) first_half_kick(i);
-      next = std::min(next, p_.ti_end[i]);
-    }
-    next_end_ = own ? next : std::numeric_limits<IntegerTime>::max();
+    for (IntegerTime e : node_end_) next = std::min(next, e);
+    next_end_ = own_count_ > 0 ? next : std::numeric_limits<IntegerTime>::max();
     const GravityWorkCounts counts = settings_.self_gravity ? forces_->counts() : GravityWorkCounts{};
     last_ = StepStatistics{};
     last_.active = active_count_;
@@ -242,8 +247,13 @@ class GravitySolverImpl final : public GravitySolver {
   void predict(double t, ParticleStore& out, GravityOutputFields* fields,
                std::span<const std::uint32_t> gas_ic_index) const override {
     const std::size_t n = p_.size();
-    const double t_now = timeline_.physical_time(ti_now_);
-    const double dt = t - t_now;
+    // Each task node's particles were drifted last at its own time.
+    std::vector<double> since_drift(n);
+    for (std::size_t k = 0; k < node_drift_.size(); ++k) {
+      const OctreeNode& node = tree_.nodes()[tree_.task_nodes()[k]];
+      const double dt = t - timeline_.physical_time(node_drift_[k]);
+      std::fill(since_drift.begin() + node.begin, since_drift.begin() + node.end, dt);
+    }
     GravityParticles q;  // predicted positions in tree order (for the fields)
     if (fields) {
       q.x.resize(n);
@@ -268,6 +278,7 @@ class GravitySolverImpl final : public GravitySolver {
       }
       const double t_mid =
           0.5 * (timeline_.physical_time(p_.ti_begin[i]) + timeline_.physical_time(p_.ti_end[i]));
+      const double dt = since_drift[i];
       a.x[j] = p_.x[i] + p_.vx[i] * dt;
       a.y[j] = p_.y[i] + p_.vy[i] * dt;
       a.z[j] = p_.z[i] + p_.vz[i] * dt;
@@ -363,7 +374,88 @@ class GravitySolverImpl final : public GravitySolver {
       auto copy = active_;
       for (std::size_t i = 0; i < order.size(); ++i) active_[i] = copy[order[i]];
     }
+    const auto task_nodes = tree_.task_nodes();
+    slot_of_.assign(tree_.nodes().size(), -1);
+    for (std::size_t k = 0; k < task_nodes.size(); ++k)
+      slot_of_[task_nodes[k]] = static_cast<std::int32_t>(k);
+    node_drift_.assign(task_nodes.size(), ti_now_);  // every particle was drifted to now
+    node_state_ = std::make_unique<std::atomic<std::uint8_t>[]>(task_nodes.size());
+    for (std::size_t k = 0; k < task_nodes.size(); ++k) node_state_[k].store(current);
+    node_end_.resize(task_nodes.size());
+    for (std::size_t k = 0; k < task_nodes.size(); ++k)
+      node_end_[k] = earliest_end(tree_.nodes()[task_nodes[k]]);
+    active_nodes_.clear();
     ++rebuilds_;
+  }
+
+  // The earliest step end of the particles this solver kicks in a task node.
+  IntegerTime earliest_end(const OctreeNode& node) const {
+    IntegerTime e = std::numeric_limits<IntegerTime>::max();
+    for (std::int32_t i = node.begin; i < node.end; ++i)
+      if (!is_hydro_gas(static_cast<std::size_t>(i))) e = std::min(e, p_.ti_end[i]);
+    return e;
+  }
+
+  bool has_hydro_gas() const { return settings_.gas_from_hydro && gas_count_ > 0; }
+
+  // The active flags of the step: the particles this solver kicks whose step ends now, and
+  // (with the SPH solver's gas) the gas it marks. Scans the task nodes with particles due now
+  // (all of them with `all`, or with SPH gas, whose positions come with every step).
+  void mark_active(bool all) {
+    const auto nodes = tree_.nodes();
+    const auto task_nodes = tree_.task_nodes();
+    for (std::int32_t k : active_nodes_) {
+      const OctreeNode& node = nodes[task_nodes[k]];
+      std::fill(active_.begin() + node.begin, active_.begin() + node.end, 0);
+    }
+    active_nodes_.clear();
+    if (gas_) take_gas_positions(*gas_, false);
+    const bool scan_all = all || has_hydro_gas();
+    for (std::size_t k = 0; k < task_nodes.size(); ++k) {
+      if (!scan_all && node_end_[k] != ti_now_) continue;
+      const OctreeNode& node = nodes[task_nodes[k]];
+      bool any = false;
+      for (std::int32_t i = node.begin; i < node.end; ++i) {
+        if (!is_hydro_gas(i)) active_[i] = p_.ti_end[i] == ti_now_;
+        any = any || active_[i];
+      }
+      if (any) active_nodes_.push_back(static_cast<std::int32_t>(k));
+    }
+  }
+
+  // Drifts task node k's particles (not the SPH solver's gas) from their drift time to now.
+  void drift_node(std::size_t k) {
+    const OctreeNode& node = tree_.nodes()[tree_.task_nodes()[k]];
+    const double dt =
+        timeline_.physical_time(ti_now_) - timeline_.physical_time(node_drift_[k]);
+    for (std::int32_t i = node.begin; i < node.end; ++i) {
+      if (is_hydro_gas(i)) continue;
+      p_.x[i] += p_.vx[i] * dt;
+      p_.y[i] += p_.vy[i] * dt;
+      p_.z[i] += p_.vz[i] * dt;
+    }
+    node_drift_[k] = ti_now_;
+  }
+
+  // Task node k at the current time: the first caller drifts it, others wait for that (a few
+  // microseconds); every caller then reads the same positions, whoever drifted them.
+  void make_current(std::size_t k) {
+    std::atomic<std::uint8_t>& state = node_state_[k];
+    if (state.load(std::memory_order_acquire) == current) return;
+    std::uint8_t expected = stale;
+    if (state.compare_exchange_strong(expected, drifting, std::memory_order_acq_rel)) {
+      drift_node(k);
+      state.store(current, std::memory_order_release);
+      return;
+    }
+    while (state.load(std::memory_order_acquire) != current) std::this_thread::yield();
+  }
+
+  void drift_every_node() {
+    tbb::parallel_for(std::size_t{0}, node_drift_.size(), [&](std::size_t k) {
+      if (node_drift_[k] != ti_now_) drift_node(k);
+      node_state_[k].store(current, std::memory_order_relaxed);
+    });
   }
 
   // Kick, new bin and first half kick of the active particles of task node `t`.
@@ -446,20 +538,19 @@ class GravitySolverImpl final : public GravitySolver {
   // Before the force tasks of a step: the error slots of the task nodes and the bins of the
   // steps that end now (for the step log).
   void prepare_active() {
-    const auto task_nodes = tree_.task_nodes();
-    errors_.assign(task_nodes.size(), std::string());
-    slot_of_.assign(tree_.nodes().size(), -1);
-    for (std::size_t k = 0; k < task_nodes.size(); ++k)
-      slot_of_[task_nodes[k]] = static_cast<std::int32_t>(k);
+    errors_.assign(tree_.task_nodes().size(), std::string());
     min_bin_ = max_time_bin + 1;
     max_bin_ = -1;
     active_count_ = 0;
-    for (std::size_t i = 0; i < p_.size(); ++i)
-      if (active_[i] && !is_hydro_gas(i)) {
-        ++active_count_;
-        min_bin_ = std::min<int>(min_bin_, p_.bin[i]);
-        max_bin_ = std::max<int>(max_bin_, p_.bin[i]);
-      }
+    for (std::int32_t k : active_nodes_) {
+      const OctreeNode& node = tree_.nodes()[tree_.task_nodes()[k]];
+      for (std::int32_t i = node.begin; i < node.end; ++i)
+        if (active_[i] && !is_hydro_gas(i)) {
+          ++active_count_;
+          min_bin_ = std::min<int>(min_bin_, p_.bin[i]);
+          max_bin_ = std::max<int>(max_bin_, p_.bin[i]);
+        }
+    }
   }
 
   // The force and kick tasks of a step in a graph of their own.
@@ -487,6 +578,14 @@ class GravitySolverImpl final : public GravitySolver {
   std::uint64_t active_count_ = 0;
   int min_bin_ = 0, max_bin_ = 0;
   bool first_ = false, rebuilt_ = false;
+  // Per task node (by its slot, the index in tree_.task_nodes()): the time its particles were
+  // drifted to, whether they are current in this step, and their earliest step end; the task
+  // nodes with particles active in this step.
+  static constexpr std::uint8_t stale = 0, drifting = 1, current = 2;
+  std::vector<IntegerTime> node_drift_, node_end_;
+  std::unique_ptr<std::atomic<std::uint8_t>[]> node_state_;
+  std::vector<std::int32_t> active_nodes_;
+  std::size_t own_count_ = 0;   // particles this solver kicks (not the SPH solver's gas)
   double since_forces_ = 0.0;   // physical time since the last step's forces
   SourceDrift drift_;           // how the sources moved since then
   bool use_drift_ = false;

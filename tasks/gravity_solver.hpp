@@ -6,11 +6,13 @@
 // The solver keeps its own copies of the particles (positions, velocities, masses, softening,
 // accelerations, potentials, bins), sorted into the gravity octree; `predict` writes the state
 // at any time back in the store's order. A step goes to the earliest end of a particle's step:
-// every particle is drifted (the multipoles need every source at the same time), the tree is
-// rebuilt when more than Gravity:rebuild_frequency of the particles are active (otherwise the
-// node sizes and multipoles are recomputed from the drifted positions, so the expansion stays
-// exact about the current centres), forces are computed for the active particles only, and
-// those get the second half kick, a new bin and the first half kick.
+// every particle is drifted (P2P reads every source at the current time), the tree is rebuilt
+// when more than Gravity:rebuild_frequency of the particles are active (otherwise task nodes
+// with active particles, now or at the last forces, recompute their multipoles from the
+// drifted positions and the quiet ones drift theirs: tasks/gravity_forces.hpp, SourceDrift),
+// forces are computed for the active particles only, and those get the second half kick, a
+// new bin and the first half kick. With SPH gas the force and kick tasks run in the SPH step's
+// graph (begin_step, add_step_tasks, finish_step).
 #pragma once
 
 #include <memory>

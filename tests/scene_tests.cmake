@@ -11,7 +11,8 @@
 #
 # scene_determinism runs Sod 3D with --threads 1 and --threads 2 and requires bitwise identical
 # snapshots, timesteps.txt (less its wall_ms column), statistics.txt and used_parameters.yml
-# (tests/scenes/determinism.py).
+# (tests/scenes/determinism.py); scene_determinism_evrard does the same for SPH with
+# self-gravity, whose tasks share one graph.
 
 set(kestrel_scene_driver ${CMAKE_CURRENT_SOURCE_DIR}/scenes/run_scene.py)
 set(kestrel_scene_work ${CMAKE_CURRENT_BINARY_DIR}/scene_runs)
@@ -126,6 +127,16 @@ add_test(NAME scene_determinism
                  "--ic=--nx 24" --threads 1 --threads 2)
 set_tests_properties(scene_determinism PROPERTIES TIMEOUT 120 LABELS scene PROCESSORS 2
                      ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
+
+# ---- determinism with SPH and self-gravity in one graph: Evrard --n 16 to t = 0.5 -----------
+# (9 s for both runs in the Release build; the sanitizer suite leaves it out, `long`.)
+add_test(NAME scene_determinism_evrard
+         COMMAND ${KESTREL_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scenes/determinism.py
+                 --kestrel $<TARGET_FILE:kestrel> --source-dir ${PROJECT_SOURCE_DIR}
+                 --work-dir ${kestrel_scene_work}/determinism_evrard --scene EvrardCollapse_3D
+                 "--ic=--n 16" --threads 1 --threads 2 -P TimeIntegration:time_end:0.5)
+set_tests_properties(scene_determinism_evrard PROPERTIES TIMEOUT 120 LABELS "scene;long"
+                     PROCESSORS 2 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
 
 # Scene tests whose code paths other scenes run too (the global step's branch, the 2D solver),
 # labelled `long`: the sanitizer suite (`ctest -LE long`, several times slower) leaves them out.

@@ -118,7 +118,6 @@ class FmmForces final : public GravityForces {
       graph.add_dependency(m, combine);
     }
     was_active_ = has_active;
-    near_.assign(nodes.size(), {});
     for (std::size_t k = 0; k < task_nodes.size(); ++k) {
       if (!has_active[k]) continue;
       const std::int32_t t = task_nodes[k];
@@ -131,15 +130,16 @@ class FmmForces final : public GravityForces {
                              [this, t] { direct_sums(t); });
         graph.add_dependency(combine, previous);
       } else {
-        near_[t] = near_task_nodes(t);
-        previous = graph.add(kinds::index<kinds::GravityLongRange>, t,
-                             [this, t] { long_range(t); });
+        const std::vector<std::int32_t> near = near_task_nodes(t);
+        previous = graph.add(kinds::index<kinds::GravityLongRange>, t, [this, t, near] {
+          zero_sums(t);
+          walk(t, WalkSources{.skip = near});
+        });
         graph.add_dependency(combine, previous);
-        for (std::int32_t u : near_[t]) {
+        for (std::int32_t u : near) {
+          const int kind = u == t ? kinds::index<kinds::GravitySelf> : kinds::index<kinds::GravityPair>;
           const TaskId w =
-              u == t ? graph.add(kinds::index<kinds::GravitySelf>, t, [this, t] { near_field(t, t); })
-                     : graph.add(kinds::index<kinds::GravityPair>, t,
-                                 [this, t, u] { near_field(t, u); });
+              graph.add(kind, t, [this, t, u] { walk(t, WalkSources{.only = u}); });
           graph.add_dependency(previous, w);
           previous = w;
         }
@@ -301,18 +301,27 @@ class FmmForces final : public GravityForces {
     if (r - rsum < std::max(A.max_support, B.max_support)) return false;
     if (!(rsum < settings_.theta_cr * r)) return false;
     if (settings_.mac == MultipoleAcceptance::geometric || a_previous_.empty()) return true;
-    // Estimated force error of the truncated expansion: the tail of a series with ratio theta
-    // from order P on, G M_A theta^P / ((1 - theta) R^2).
-    const double q = rsum / r;
+    return small_enough(estimated_error(A.mass, rsum / r, r2), B.a_min);
+  }
+
+  // Estimated force error of the expansion of mass M truncated at order P: the tail of a
+  // series with ratio theta from order P on, G M theta^P / ((1 - theta) R^2).
+  double estimated_error(double mass, double theta, double r2) const {
     double qp = 1.0;
-    for (int k = 0; k < P; ++k) qp *= q;
-    const double error = settings_.G * A.mass * qp / ((1.0 - q) * r2);
-    return small_enough(error, B.a_min);
+    for (int k = 0; k < P; ++k) qp *= theta;
+    return settings_.G * mass * qp / ((1.0 - theta) * r2);
   }
 
   // Before P2P with leaf A: its task node's particles at the current time.
   void make_current(const OctreeNode& A) const {
     if (src_.make_current) src_.make_current(A.task_node);
+  }
+
+  void add_to_results(std::int32_t i, const PairSum& sum) {
+    out_.ax[i] += sum.ax;
+    out_.ay[i] += sum.ay;
+    out_.az[i] += sum.az;
+    out_.potential[i] += sum.potential;
   }
 
   void pair_interaction(std::int32_t b, std::int32_t a, std::uint64_t& pairs) {
@@ -324,10 +333,7 @@ class FmmForces final : public GravityForces {
       if (!is_active(i)) continue;
       PairSum sum;
       add_pairs(src_, static_cast<std::size_t>(i), A.begin, A.end, sum);
-      out_.ax[i] += sum.ax;
-      out_.ay[i] += sum.ay;
-      out_.az[i] += sum.az;
-      out_.potential[i] += sum.potential;
+      add_to_results(i, sum);
       pairs += static_cast<std::uint64_t>(A.count());
     }
   }
@@ -384,13 +390,8 @@ class FmmForces final : public GravityForces {
       const double r = std::sqrt(r2);
       ok = r - s.radius >= std::max(p.support[i], s.max_support) &&
            s.radius < settings_.theta_cr * r;
-      if (ok && settings_.mac == MultipoleAcceptance::adaptive && !a_previous_.empty()) {
-        const double q = s.radius / r;
-        double qp = 1.0;
-        for (int k = 0; k < P; ++k) qp *= q;
-        const double error = settings_.G * s.mass * qp / ((1.0 - q) * r2);
-        ok = small_enough(error, a_previous_[i]);
-      }
+      if (ok && settings_.mac == MultipoleAcceptance::adaptive && !a_previous_.empty())
+        ok = small_enough(estimated_error(s.mass, s.radius / r, r2), a_previous_[i]);
     }
     if (ok) {
       const g::FieldAtPoint f = g::evaluate_multipole<P>(multipole_[a], rx, ry, rz);
@@ -437,10 +438,7 @@ class FmmForces final : public GravityForces {
         if (!is_active(i)) continue;
         PairSum sum;
         particle_interaction(i, a, near, sum, pairs, m2p);
-        out_.ax[i] += sum.ax;
-        out_.ay[i] += sum.ay;
-        out_.az[i] += sum.az;
-        out_.potential[i] += sum.potential;
+        add_to_results(i, sum);
       }
       return;
     }
@@ -481,15 +479,11 @@ class FmmForces final : public GravityForces {
     return near;
   }
 
-  void zero_results(const OctreeNode& t) {
-    for (std::int32_t i = t.begin; i < t.end; ++i)
-      if (is_active(i)) out_.ax[i] = out_.ay[i] = out_.az[i] = out_.potential[i] = 0.0;
-  }
-
+  // Before the walks of task node t: its active particles' sums and its local expansions.
   void zero_sums(std::int32_t t) {
     const OctreeNode& node = tree_->nodes()[t];
-    zero_results(node);
-    if (settings_.direct) return;
+    for (std::int32_t i = node.begin; i < node.end; ++i)
+      if (is_active(i)) out_.ax[i] = out_.ay[i] = out_.az[i] = out_.potential[i] = 0.0;
     local_[t] = {};
     if (!node.leaf())
       for (std::int32_t j = node.first_child; j < node.descendants_end; ++j) local_[j] = {};
@@ -514,22 +508,11 @@ class FmmForces final : public GravityForces {
     pairs_ += pairs;
   }
 
-  // The first of t's interaction tasks: zeroes its sums, then walks from (t, root) leaving out
-  // the near task nodes.
-  void long_range(std::int32_t t) {
-    zero_sums(t);
+  // One of t's interaction tasks: the walk from (t, root) over the sources `w` takes (the
+  // long-range task, first in t's chain, zeroes t's sums before it).
+  void walk(std::int32_t t, const WalkSources& w) {
     std::uint64_t pairs = 0, m2l = 0, m2p = 0;
-    interact(t, 0, WalkSources{.skip = near_[t]}, pairs, m2l, m2p);
-    pairs_ += pairs;
-    m2l_ += m2l;
-    m2p_ += m2p;
-  }
-
-  // t against the near task node u (u == t: the self task): the walk from (t, root) that takes
-  // only u's sources.
-  void near_field(std::int32_t t, std::int32_t u) {
-    std::uint64_t pairs = 0, m2l = 0, m2p = 0;
-    interact(t, 0, WalkSources{.only = u}, pairs, m2l, m2p);
+    interact(t, 0, w, pairs, m2l, m2p);
     pairs_ += pairs;
     m2l_ += m2l;
     m2p_ += m2p;
@@ -599,8 +582,6 @@ class FmmForces final : public GravityForces {
   bool velocities_recorded_ = false;
   double drift_dt_ = 0.0;
   std::vector<std::uint8_t> was_active_;
-  // Per active task node (indexed by node): its near task nodes, which get pair tasks.
-  std::vector<std::vector<std::int32_t>> near_;
 };
 
 

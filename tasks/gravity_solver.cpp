@@ -135,7 +135,6 @@ class GravitySolverImpl final : public GravitySolver {
     first_ = true;
     rebuilt_ = false;
     drift_ = SourceDrift{p_.vx, p_.vy, p_.vz, 0.0, false};
-    use_drift_ = !has_hydro_gas();
     prepare_active();
     run_own_graph();
     finish_step();
@@ -183,7 +182,6 @@ class GravitySolverImpl final : public GravitySolver {
     // the SPH solver's gas (XSPH, pending moves, its own kicks): only without such gas may the
     // FMM drift the multipoles of quiet task nodes.
     drift_ = SourceDrift{p_.vx, p_.vy, p_.vz, since_forces_, !rebuilt_};
-    use_drift_ = !has_hydro_gas();
     first_ = false;
     prepare_active();
   }
@@ -197,7 +195,7 @@ class GravitySolverImpl final : public GravitySolver {
       const TaskId done = forces_->add_tasks(
           graph, tree_, src, active_,
           have_norms_ ? std::span<const double>(p_.a_self_norm) : std::span<const double>(),
-          out, kick, use_drift_ ? &drift_ : nullptr);
+          out, kick, has_hydro_gas() ? nullptr : &drift_);
       have_norms_ = true;
       return done;
     }
@@ -588,7 +586,6 @@ class GravitySolverImpl final : public GravitySolver {
   std::size_t own_count_ = 0;   // particles this solver kicks (not the SPH solver's gas)
   double since_forces_ = 0.0;   // physical time since the last step's forces
   SourceDrift drift_;           // how the sources moved since then
-  bool use_drift_ = false;
   std::size_t gas_count_ = 0;
   const HydroGas* gas_ = nullptr;              // during a step with the SPH solver's gas
   std::vector<std::uint32_t> gas_position_;    // SPH index of each initial-conditions index

@@ -42,8 +42,10 @@ struct GravityResults {
 
 // How the sources moved since the last computation of the same GravityForces: every particle
 // drifted by v dt with the velocities given, which changed since only for the particles active
-// in that computation (their kicks came after it). With it, task nodes without active
-// particles now or then skip P2M and M2M: their centres of mass move with their mean
+// in that computation (their kicks came after it) and in the task nodes flagged in
+// `moved_task_nodes` (SPH gas woken by the time-step limiter, by the index in
+// Octree::task_nodes()). With it, task nodes without active particles now or then, and not
+// flagged, skip P2M and M2M: their centres of mass move with their mean
 // velocity (exact for particles on straight lines) and their radii grow by dt times the
 // largest speed relative to it (a bound), while their moments are kept (as SWIFT drifts its
 // multipoles; the moments' own change is the approximation).
@@ -51,6 +53,7 @@ struct SourceDrift {
   std::span<const double> vx, vy, vz;  // tree order, the velocities of the drift
   double dt = 0.0;                     // since the last computation
   bool same_tree = false;              // no rebuild (and no reordering) since then
+  std::span<const std::uint8_t> moved_task_nodes;  // empty: none
 };
 
 struct GravityWorkCounts {

@@ -91,6 +91,8 @@ class FmmForces final : public GravityForces {
                         : std::array<std::span<const double>, 3>{};
     velocities_recorded_ = drift != nullptr;
     drift_dt_ = drift ? drift->dt : 0.0;
+    const std::span<const std::uint8_t> moved =
+        drift ? drift->moved_task_nodes : std::span<const std::uint8_t>();
     if (!can_drift) summary_.assign(nodes.size(), NodeSummary{});
     if (!settings_.direct) {
       multipole_.resize(nodes.size());
@@ -110,7 +112,8 @@ class FmmForces final : public GravityForces {
     }
     for (std::size_t k = 0; k < task_nodes.size(); ++k) {
       const std::int32_t t = task_nodes[k];
-      const bool rebuild = !can_drift || has_active[k] || was_active_[k];
+      const bool rebuild =
+          !can_drift || has_active[k] || was_active_[k] || (!moved.empty() && moved[k]);
       const TaskId m = rebuild ? graph.add(kinds::index<kinds::ComputeMultipoles>, t,
                                            [this, t] { build_multipoles(t); })
                                : graph.add(kinds::index<kinds::DriftMultipoles>, t,

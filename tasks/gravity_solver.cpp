@@ -118,7 +118,10 @@ class GravitySolverImpl final : public GravitySolver {
     std::fill(active_.begin(), active_.end(), 1);
     ti_now_ = 0;
     gas_ = gas;
-    if (gas) take_gas_positions(*gas, true);
+    if (gas) {
+      take_changed_trajectories(*gas);
+      take_active_gas(*gas, nullptr);
+    }
     active_nodes_.resize(tree_.task_nodes().size());
     for (std::size_t k = 0; k < active_nodes_.size(); ++k)
       active_nodes_[k] = static_cast<std::int32_t>(k);
@@ -164,6 +167,7 @@ class GravitySolverImpl final : public GravitySolver {
     // task nodes with particles due now are scanned.
     for (std::size_t k = 0; k < node_drift_.size(); ++k)
       node_state_[k].store(node_drift_[k] == ti_now_ ? current : stale, std::memory_order_relaxed);
+    if (gas) take_changed_trajectories(*gas);
     mark_active(false);
     std::size_t count = 0;
     for (std::int32_t k : active_nodes_) {
@@ -178,10 +182,10 @@ class GravitySolverImpl final : public GravitySolver {
       rebuilt_ = true;
       mark_active(true);
     }
-    // Since the last forces every particle moved on a straight line with its velocity, except
-    // the SPH solver's gas (XSPH, pending moves, its own kicks): only without such gas may the
-    // FMM drift the multipoles of quiet task nodes.
-    drift_ = SourceDrift{p_.vx, p_.vy, p_.vz, since_forces_, !rebuilt_};
+    // Since the last forces every particle moved on a straight line with its velocity (the SPH
+    // gas with its drift velocity), except the particles active then (kicked since) and the
+    // SPH gas whose line changed (the task nodes in moved_nodes_).
+    drift_ = SourceDrift{p_.vx, p_.vy, p_.vz, since_forces_, !rebuilt_, moved_nodes_};
     first_ = false;
     prepare_active();
   }
@@ -195,7 +199,7 @@ class GravitySolverImpl final : public GravitySolver {
       const TaskId done = forces_->add_tasks(
           graph, tree_, src, active_,
           have_norms_ ? std::span<const double>(p_.a_self_norm) : std::span<const double>(),
-          out, kick, has_hydro_gas() ? nullptr : &drift_);
+          out, kick, &drift_);
       have_norms_ = true;
       return done;
     }
@@ -341,18 +345,43 @@ class GravitySolverImpl final : public GravitySolver {
     return position;
   }
 
-  // The SPH solver's gas positions (and which of them need gravity) into the tree's entries.
-  void take_gas_positions(const HydroGas& gas, bool all_active) {
+  // The SPH gas whose trajectory changed since the last step: the task nodes holding it are
+  // drifted to now first (the others' particles move on), then take its positions and drift
+  // velocities, and recompute their multipoles (moved_nodes_).
+  void take_changed_trajectories(const HydroGas& gas) {
     if (gas.ic_index.size() != gas_count_)
       throw std::logic_error("gravity solver: the SPH solver's gas count changed");
-    gas_position_ = inverse(gas.ic_index);
-    for (std::size_t i = 0; i < p_.size(); ++i) {
-      if (!is_hydro_gas(i)) continue;
-      const std::size_t j = gas_position_[p_.index[i]];
-      p_.x[i] = gas.x[j];
-      p_.y[i] = gas.y[j];
-      p_.z[i] = gas.z[j];
-      active_[i] = all_active || gas.active[j];
+    for (std::int32_t k : moved_node_list_) moved_nodes_[k] = 0;
+    moved_node_list_.clear();
+    const ParticleTrajectories& c = *gas.changed;
+    for (std::size_t m = 0; m < c.index.size(); ++m) {
+      const std::size_t i = entry_of_gas_[gas.ic_index[c.index[m]]];
+      const std::int32_t k = slot_of_entry_[i];
+      if (node_state_[k].load(std::memory_order_relaxed) != current) {
+        drift_node(static_cast<std::size_t>(k));
+        node_state_[k].store(current, std::memory_order_relaxed);
+      }
+      p_.x[i] = c.x[m];
+      p_.y[i] = c.y[m];
+      p_.z[i] = c.z[m];
+      p_.vx[i] = c.wx[m];
+      p_.vy[i] = c.wy[m];
+      p_.vz[i] = c.wz[m];
+      if (!moved_nodes_[k]) {
+        moved_nodes_[k] = 1;
+        moved_node_list_.push_back(k);
+      }
+    }
+  }
+
+  // The SPH gas whose force is due: active, with its SPH index for the results; `node_flag`
+  // (if given) marks the task nodes holding it.
+  void take_active_gas(const HydroGas& gas, std::vector<std::uint8_t>* node_flag) {
+    for (std::uint32_t j : gas.active) {
+      const std::size_t i = entry_of_gas_[gas.ic_index[j]];
+      active_[i] = 1;
+      sph_index_[i] = j;
+      if (node_flag) (*node_flag)[slot_of_entry_[i]] = 1;
     }
   }
 
@@ -382,6 +411,19 @@ class GravitySolverImpl final : public GravitySolver {
     node_end_.resize(task_nodes.size());
     for (std::size_t k = 0; k < task_nodes.size(); ++k)
       node_end_[k] = earliest_end(tree_.nodes()[task_nodes[k]]);
+    slot_of_entry_.resize(p_.size());
+    for (std::size_t k = 0; k < task_nodes.size(); ++k) {
+      const OctreeNode& node = tree_.nodes()[task_nodes[k]];
+      std::fill(slot_of_entry_.begin() + node.begin, slot_of_entry_.begin() + node.end,
+                static_cast<std::int32_t>(k));
+    }
+    entry_of_gas_.resize(gas_count_);
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (is_hydro_gas(i)) entry_of_gas_[p_.index[i]] = static_cast<std::uint32_t>(i);
+    sph_index_.resize(p_.size());
+    moved_nodes_.assign(task_nodes.size(), 0);
+    moved_node_list_.clear();
+    gas_node_.assign(task_nodes.size(), 0);
     active_nodes_.clear();
     ++rebuilds_;
   }
@@ -394,11 +436,9 @@ class GravitySolverImpl final : public GravitySolver {
     return e;
   }
 
-  bool has_hydro_gas() const { return settings_.gas_from_hydro && gas_count_ > 0; }
-
   // The active flags of the step: the particles this solver kicks whose step ends now, and
   // (with the SPH solver's gas) the gas it marks. Scans the task nodes with particles due now
-  // (all of them with `all`, or with SPH gas, whose positions come with every step).
+  // (all of them with `all`).
   void mark_active(bool all) {
     const auto nodes = tree_.nodes();
     const auto task_nodes = tree_.task_nodes();
@@ -407,10 +447,10 @@ class GravitySolverImpl final : public GravitySolver {
       std::fill(active_.begin() + node.begin, active_.begin() + node.end, 0);
     }
     active_nodes_.clear();
-    if (gas_) take_gas_positions(*gas_, false);
-    const bool scan_all = all || has_hydro_gas();
+    if (gas_) take_active_gas(*gas_, &gas_node_);
     for (std::size_t k = 0; k < task_nodes.size(); ++k) {
-      if (!scan_all && node_end_[k] != ti_now_) continue;
+      if (!all && !gas_node_[k] && node_end_[k] != ti_now_) continue;
+      gas_node_[k] = 0;
       const OctreeNode& node = nodes[task_nodes[k]];
       bool any = false;
       for (std::int32_t i = node.begin; i < node.end; ++i) {
@@ -421,13 +461,13 @@ class GravitySolverImpl final : public GravitySolver {
     }
   }
 
-  // Drifts task node k's particles (not the SPH solver's gas) from their drift time to now.
+  // Drifts task node k's particles from their drift time to now (the SPH gas with its drift
+  // velocity: its line since its last change).
   void drift_node(std::size_t k) {
     const OctreeNode& node = tree_.nodes()[tree_.task_nodes()[k]];
     const double dt =
         timeline_.physical_time(ti_now_) - timeline_.physical_time(node_drift_[k]);
     for (std::int32_t i = node.begin; i < node.end; ++i) {
-      if (is_hydro_gas(i)) continue;
       p_.x[i] += p_.vx[i] * dt;
       p_.y[i] += p_.vy[i] * dt;
       p_.z[i] += p_.vz[i] * dt;
@@ -482,7 +522,7 @@ class GravitySolverImpl final : public GravitySolver {
         continue;
       }
       if (is_hydro_gas(i)) {  // the SPH solver kicks it, with this acceleration added
-        const std::size_t j = gas_position_[p_.index[i]];
+        const std::size_t j = sph_index_[i];
         gas_->ax[j] = axi;
         gas_->ay[j] = ayi;
         gas_->az[j] = azi;
@@ -587,8 +627,13 @@ class GravitySolverImpl final : public GravitySolver {
   double since_forces_ = 0.0;   // physical time since the last step's forces
   SourceDrift drift_;           // how the sources moved since then
   std::size_t gas_count_ = 0;
-  const HydroGas* gas_ = nullptr;              // during a step with the SPH solver's gas
-  std::vector<std::uint32_t> gas_position_;    // SPH index of each initial-conditions index
+  const HydroGas* gas_ = nullptr;  // during a step with the SPH solver's gas
+  // The SPH gas: the entry of each (by initial-conditions index), the task node (slot) of
+  // each entry, the SPH index of the active ones in this step; the task nodes whose gas
+  // changed its line since the last forces (flags and list), and those with active gas.
+  std::vector<std::uint32_t> entry_of_gas_, sph_index_;
+  std::vector<std::int32_t> slot_of_entry_, moved_node_list_;
+  std::vector<std::uint8_t> moved_nodes_, gas_node_;
 };
 
 }  // namespace

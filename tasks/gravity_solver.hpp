@@ -6,13 +6,15 @@
 // The solver keeps its own copies of the particles (positions, velocities, masses, softening,
 // accelerations, potentials, bins), sorted into the gravity octree; `predict` writes the state
 // at any time back in the store's order. A step goes to the earliest end of a particle's step:
-// every particle is drifted (P2P reads every source at the current time), the tree is rebuilt
+// particles are drifted per task node when a task first reads them, the tree is rebuilt
 // when more than Gravity:rebuild_frequency of the particles are active (otherwise task nodes
-// with active particles, now or at the last forces, recompute their multipoles from the
-// drifted positions and the quiet ones drift theirs: tasks/gravity_forces.hpp, SourceDrift),
-// forces are computed for the active particles only, and those get the second half kick, a
-// new bin and the first half kick. With SPH gas the force and kick tasks run in the SPH step's
-// graph (begin_step, add_step_tasks, finish_step).
+// with active particles, now or at the last forces, or whose velocities changed otherwise,
+// recompute their multipoles from the drifted positions and the quiet ones drift theirs:
+// tasks/gravity_forces.hpp, SourceDrift), forces are computed for the active particles only,
+// and those get the second half kick, a new bin and the first half kick. SPH gas is drifted
+// here too, with the SPH solver's drift velocities (HydroGas), and kicked by the SPH solver;
+// its force and kick tasks run in the SPH step's graph (begin_step, add_step_tasks,
+// finish_step).
 #pragma once
 
 #include <memory>
@@ -31,7 +33,7 @@ namespace kestrel {
 struct GravitySolverSettings {
   bool self_gravity = true;
   // Gas is moved by the SPH solver (Physics:hydro: sph): its particles are sources and targets
-  // here, but their positions come in with each step (HydroGas) and their accelerations go
+  // here, their trajectories come in with each step (HydroGas) and their accelerations go
   // out to the SPH solver, which kicks them.
   bool gas_from_hydro = false;
   GravityForceSettings forces;
@@ -59,11 +61,15 @@ struct GravityOutputFields {
   double potential_energy = 0;  // 1/2 sum m phi_self + sum m phi_ext
 };
 
-// The gas of the SPH solver at a step, in the SPH solver's current order.
+// The gas of the SPH solver at a step, by its index in the SPH solver's current order. The
+// gravity solver drifts the gas itself, on the straight lines the SPH solver drifts it on
+// (HydroSolver::take_changed_trajectories), and takes only the particles whose line changed.
 struct HydroGas {
-  std::span<const double> x, y, z;          // positions at the step's time
+  // Every particle at the first step; then those kicked or woken since the last step: their
+  // positions at the step's time and their drift velocities.
+  const ParticleTrajectories* changed = nullptr;
   std::span<const std::uint32_t> ic_index;  // each particle's index in the initial conditions
-  std::span<const std::uint8_t> active;     // particles whose force is due now
+  std::span<const std::uint32_t> active;    // the particles whose force is due now
   std::span<double> ax, ay, az;             // gravity, written for the active ones
 };
 

@@ -76,9 +76,18 @@ class HydroSolver {
   // predicted to t), written into `gas` and, if given, `fields`; the solver is not changed.
   virtual void predict(double t, GasParticles& gas, SphFields* fields) const = 0;
 
-  // Every gas position at physical time t (as predict), in the solver's current order.
-  virtual void predicted_positions(double t, std::span<double> x, std::span<double> y,
-                                   std::span<double> z) const = 0;
+  // Gas whose trajectory changed since the last call: between its kicks a particle drifts
+  // on a straight line, x(t') = x(t) + w (t' - t) with its drift velocity w (v, plus XSPH's),
+  // until its next kick and new XSPH velocity (it was active) or a wake-up (the limiter's
+  // kick and position correction) change w or x. Another solver that follows the gas
+  // (gravity) drifts it itself and takes only these: every particle at the first call and
+  // after initialise(), then those of the last step. Written into `out` at physical time t
+  // (the current time or later, before the next step), and forgotten here.
+  virtual void take_changed_trajectories(double t, ParticleTrajectories& out) = 0;
+  // The particles whose step ends at the current time, in the solver's order (for another
+  // solver's tasks in the step's graph, CoScheduledTasks; every particle after initialise()
+  // has not yet run).
+  virtual void active_particles(std::vector<std::uint32_t>& out) const = 0;
   // Where the gravity solver writes the gravitational accelerations (with
   // SphSolverSettings::gravity; fields().ic_index keys the particles), for the active
   // particles before their second half kick, which adds them to the hydrodynamic ones.

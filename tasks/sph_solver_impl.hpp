@@ -161,6 +161,8 @@ class SphSolverImpl final : public HydroSolver {
     run_step_graph(force_phase);
     collect_reports(0);
     finish_step();
+    every_trajectory_changed_ = true;  // every particle was kicked
+    changed_trajectories_.clear();
   }
 
   IntegerTime next_end() const override { return next_end_; }
@@ -191,6 +193,7 @@ class SphSolverImpl final : public HydroSolver {
     co_scheduled_ = nullptr;
     force_rebuild_ = collect_reports(step_number);
     finish_step();
+    record_changed_trajectories();
   }
 
   const StepStatistics& last_step() const override { return stats_; }
@@ -223,30 +226,49 @@ class SphSolverImpl final : public HydroSolver {
     if (fields) *fields = fields_;
   }
 
-  void predicted_positions(double t, std::span<double> x, std::span<double> y,
-                           std::span<double> z) const override {
+  void take_changed_trajectories(double t, ParticleTrajectories& out) override {
+    out.clear();
     const Box& box = settings_.box;
     const auto cells = tree_.task_cells();
-    auto move = [&](std::size_t i, double dt) {
+    auto add = [&](std::size_t i) {
+      // Before the first tree (initialise) the particles are at time_begin, undrifted.
+      const double dt =
+          cells.empty()
+              ? 0.0
+              : t - timeline_.physical_time(
+                        cell_state_[tree_.leaves()[tree_.leaf_of(i)].task_cell].ti_drift);
       const auto w = drift_velocity(i);
-      x[i] = gas_.x[i] + w[0] * dt + fields_.pending_dx[i];
-      y[i] = gas_.y[i] + w[1] * dt + fields_.pending_dy[i];
-      z[i] = gas_.z[i] + w[2] * dt + fields_.pending_dz[i];
+      double x = gas_.x[i] + w[0] * dt + fields_.pending_dx[i];
+      double y = gas_.y[i] + w[1] * dt + fields_.pending_dy[i];
+      double z = gas_.z[i] + w[2] * dt + fields_.pending_dz[i];
       if (box.periodic) {
-        x[i] = box.wrap(x[i], 0);
-        if (nu > 1) y[i] = box.wrap(y[i], 1);
-        if (nu > 2) z[i] = box.wrap(z[i], 2);
+        x = box.wrap(x, 0);
+        if (nu > 1) y = box.wrap(y, 1);
+        if (nu > 2) z = box.wrap(z, 2);
       }
+      out.index.push_back(static_cast<std::uint32_t>(i));
+      out.x.push_back(x);
+      out.y.push_back(y);
+      out.z.push_back(z);
+      out.wx.push_back(w[0]);
+      out.wy.push_back(w[1]);
+      out.wz.push_back(w[2]);
     };
-    if (cells.empty()) {  // before the first tree (initialise): the particles are at time_begin
-      for (std::size_t i = 0; i < gas_.size(); ++i) move(i, 0.0);
-      return;
+    if (every_trajectory_changed_) {
+      for (std::size_t i = 0; i < gas_.size(); ++i) add(i);
+    } else {
+      for (std::uint32_t i : changed_trajectories_) add(i);
     }
-    tbb::parallel_for(std::size_t{0}, cells.size(), [&](std::size_t c) {
-      const double dt = t - timeline_.physical_time(cell_state_[c].ti_drift);
+    every_trajectory_changed_ = false;
+    changed_trajectories_.clear();
+  }
+
+  void active_particles(std::vector<std::uint32_t>& out) const override {
+    out.clear();
+    const auto cells = tree_.task_cells();
+    for (std::int32_t c : active_cells_)
       for (std::int32_t i = cells[c].begin; i < cells[c].end; ++i)
-        move(static_cast<std::size_t>(i), dt);
-    });
+        if (is_active(static_cast<std::size_t>(i))) out.push_back(static_cast<std::uint32_t>(i));
   }
 
   std::array<std::span<double>, 3> gravity_accelerations() override {
@@ -370,6 +392,24 @@ class SphSolverImpl final : public HydroSolver {
                       [&](std::size_t c) { drift(c); });
   }
 
+  // After a step: the particles it kicked (new v and XSPH velocity) and those of the cells
+  // where the limiter woke some (a superset of the woken), for take_changed_trajectories.
+  // Only gravity on the gas follows them (SphSolverSettings::gravity).
+  void record_changed_trajectories() {
+    if (!gravity_ || every_trajectory_changed_) return;
+    const auto cells = tree_.task_cells();
+    for (std::int32_t c : active_cells_)
+      for (std::int32_t i = cells[c].begin; i < cells[c].end; ++i)
+        if (was_active(static_cast<std::size_t>(i)))
+          changed_trajectories_.push_back(static_cast<std::uint32_t>(i));
+    for (std::int32_t c : needed_cells_) {
+      if (!reports_[c].woken) continue;
+      for (std::int32_t i = cells[c].begin; i < cells[c].end; ++i)
+        if (!was_active(static_cast<std::size_t>(i)))
+          changed_trajectories_.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+
   // Sorts the particles into a new tree; every particle must be drifted to now_.
   void rebuild() {
     const Box& box = settings_.box;
@@ -386,6 +426,11 @@ class SphSolverImpl final : public HydroSolver {
     tree_ = CellTree::build(box, gas_.x, gas_.y, gas_.z, radius, settings_.tree, order);
     permute(gas_, order);
     permute(fields_, order);
+    if (!changed_trajectories_.empty()) {  // to the new order
+      std::vector<std::uint32_t> new_index(n);
+      for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
+      for (std::uint32_t& i : changed_trajectories_) i = new_index[i];
+    }
     for (std::size_t i = 0; i < n; ++i) radius[i] = K::gamma * gas_.h[i];
     tree_.finish(gas_.x, gas_.y, gas_.z, radius);
     std::fill(fields_.drift_since_rebuild.begin(), fields_.drift_since_rebuild.end(), 0.0);
@@ -1120,6 +1165,10 @@ class SphSolverImpl final : public HydroSolver {
   std::vector<double> leaf_reach_squared_;    // written by the drift and ghost of its cell
   TaskGraph graph_;
   const CoScheduledTasks* co_scheduled_ = nullptr;  // during step(): another solver's tasks
+  // Not yet taken by take_changed_trajectories: the particles whose trajectory changed
+  // (current order), or every particle.
+  std::vector<std::uint32_t> changed_trajectories_;
+  bool every_trajectory_changed_ = true;
   bool gravity_ = false;  // gravity on the gas (SphSolverSettings::gravity)
   std::vector<CellTasks> ids_;
   std::vector<CellReport> reports_;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include "core/timeline.hpp"
 
@@ -26,6 +27,19 @@ struct StepStatistics {
                                    // ghost's iterations, and force); gravity: P2P pairs + M2L
   std::uint64_t woken = 0;   // particles whose step the limiter cut short
   bool rebuilt = false;
+};
+
+// Particles (by their index in a solver's order) with their position at some time and the
+// velocity they drift with from then on: what one solver tells another that follows its
+// particles (HydroSolver::take_changed_trajectories).
+struct ParticleTrajectories {
+  std::vector<std::uint32_t> index;
+  std::vector<double> x, y, z;
+  std::vector<double> wx, wy, wz;
+  void clear() {
+    for (auto* v : {&x, &y, &z, &wx, &wy, &wz}) v->clear();
+    index.clear();
+  }
 };
 
 }  // namespace kestrel

@@ -482,6 +482,16 @@ TEST(GravityTree, QuietTaskNodesDriftTheirMultipoles) {
   EXPECT_LT(percentile(e_drifted, 0.5), 2.7e-4);
   EXPECT_LT(percentile(e_drifted, 0.99), 1.5 * percentile(e_fresh, 0.99));
   EXPECT_LT(percentile(e_drifted, 0.5), 1.5 * percentile(e_fresh, 0.5));
+  // A quiet task node flagged as moved (its velocities changed otherwise: SPH gas woken by
+  // the limiter) recomputes its moments; the others stay drifted.
+  const std::uint64_t in_active_nodes =
+      forces->compute(tree, src, active, {}, out, {}, &drift).particles_in_multipoles;
+  std::vector<std::uint8_t> moved(tree.task_nodes().size(), 0);
+  moved.back() = 1;
+  drift.moved_task_nodes = moved;
+  const OctreeNode& last = tree.nodes()[tree.task_nodes().back()];
+  EXPECT_EQ(forces->compute(tree, src, active, {}, out, {}, &drift).particles_in_multipoles,
+            in_active_nodes + static_cast<std::uint64_t>(last.count()));
 }
 
 

@@ -5,12 +5,14 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <random>
 
 #include "gas_comparison.hpp"
 #include "physics/hydro/sph_equations.hpp"
 #include "tasks/sph_solver.hpp"
+#include "tasks/task_kinds.hpp"
 #include "traversal/neighbour_loops.hpp"
 
 using namespace kestrel;
@@ -268,6 +270,83 @@ TEST(IndividualSteps, BitwiseIdenticalForOneAndTwoThreads) {
   const GasParticles one = run_hot_sphere(1, 30);
   const GasParticles two = run_hot_sphere(2, 30);
   test_support::expect_same_gas(one, two);
+}
+
+// What another solver that follows the gas (gravity) is told: after the first call (every
+// particle) only the particles whose trajectory changed. A follower that keeps each particle's
+// last reported position and drift velocity and moves it on that straight line must find every
+// particle where predict() puts it, in the step (where the gravity solver takes them, in the
+// co-scheduled tasks' call) and between steps (where it takes them for a step of collisionless
+// particles alone), through kicks, wake-ups, a uniform gravitational field and rebuilds.
+TEST(IndividualSteps, ChangedTrajectoriesAreAllAFollowerOfTheGasNeeds) {
+  GasParticles gas = two_temperature_box(12, 900.0, 1.0, 0.15, {0.3, -0.2, 0.1});
+  SphSolverSettings s = box_settings(true);
+  s.gravity.on = true;
+  s.gravity.softening = 0.01;
+  auto solver = make_sph_solver(gas, s);
+  const auto g = solver->gravity_accelerations();  // kept (nobody else writes them)
+  std::fill(g[2].begin(), g[2].end(), -2.0);
+  const SphFields& f = solver->fields();
+  const std::size_t n = gas.size();
+  struct Line {
+    double t = -1, x = 0, y = 0, z = 0, wx = 0, wy = 0, wz = 0;
+  };
+  std::vector<Line> follower(n);  // by initial-conditions index
+  ParticleTrajectories changed;
+  auto take = [&](double t) {
+    solver->take_changed_trajectories(t, changed);
+    for (std::size_t m = 0; m < changed.index.size(); ++m)
+      follower[f.ic_index[changed.index[m]]] = {t,           changed.x[m],  changed.y[m],
+                                                changed.z[m], changed.wx[m], changed.wy[m],
+                                                changed.wz[m]};
+    return changed.index.size();
+  };
+  // The largest distance between the follower's particle and predict()'s (periodic box).
+  auto largest_miss = [&](double t) {
+    GasParticles at;
+    solver->predict(t, at, nullptr);
+    double worst = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Line& l = follower[f.ic_index[i]];
+      if (l.t < 0) return std::numeric_limits<double>::infinity();  // never reported
+      const double dt = t - l.t;
+      worst = std::max({worst, std::abs(std::remainder(l.x + l.wx * dt - at.x[i], 1.0)),
+                        std::abs(std::remainder(l.y + l.wy * dt - at.y[i], 1.0)),
+                        std::abs(std::remainder(l.z + l.wz * dt - at.z[i], 1.0))});
+    }
+    return worst;
+  };
+  EXPECT_EQ(take(0.0), n);
+  solver->initialise();
+  EXPECT_EQ(take(0.0), n);  // every particle was kicked
+  std::uint64_t woken = 0, rebuilds = 0, sparse = 0;
+  double worst = 0;
+  for (int step = 1; step <= 40; ++step) {
+    std::size_t taken = 0;
+    const HydroSolver::CoScheduledTasks follow = [&](TaskGraph& graph) {
+      const double t = now_of(*solver, s);
+      taken = take(t);
+      worst = std::max(worst, largest_miss(t));
+      return graph.add(task_kinds::index<task_kinds::GravityDone>, 0, {});
+    };
+    solver->step(step, follow);
+    woken += solver->last_step().woken;
+    rebuilds += solver->last_step().rebuilt;
+    sparse += taken < n / 4;
+    if (step % 3 == 0) {  // between steps, halfway to the next
+      const double t = 0.5 * (now_of(*solver, s) +
+                              s.time.timeline.physical_time(solver->next_end()));
+      take(t);
+      worst = std::max(worst, largest_miss(t));
+    }
+  }
+  std::printf("40 steps: %llu woken, %llu rebuilds, %llu steps with < N/4 changed, largest miss "
+              "%.3g\n",
+              static_cast<unsigned long long>(woken), static_cast<unsigned long long>(rebuilds),
+              static_cast<unsigned long long>(sparse), worst);
+  EXPECT_GT(woken, 0u);
+  EXPECT_GT(sparse, 10u);
+  EXPECT_LT(worst, 1e-13);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <numeric>
 
 #include "app/run_banner.hpp"
 #include "core/error.hpp"
@@ -471,18 +472,18 @@ void Simulation::write_snapshot_at(double time) {
 }
 
 HydroGas Simulation::gas_for_gravity(IntegerTime ti, bool all_active) {
-  const std::size_t n = state_.particles.gas.size();
-  gas_x_.resize(n);
-  gas_y_.resize(n);
-  gas_z_.resize(n);
-  gas_active_.assign(n, all_active ? 1 : 0);
   const Timeline timeline(params_.time_integration.time_begin, params_.time_integration.time_end);
-  hydro_->predicted_positions(timeline.physical_time(ti), gas_x_, gas_y_, gas_z_);
-  const SphFields& f = hydro_->fields();
-  if (!all_active)  // no gas particle's step ends at ti unless the SPH solver steps to it
-    for (std::size_t i = 0; i < n; ++i) gas_active_[i] = f.ti_end[i] == ti;
+  hydro_->take_changed_trajectories(timeline.physical_time(ti), gas_changed_);
+  if (all_active) {
+    gas_active_.resize(state_.particles.gas.size());
+    std::iota(gas_active_.begin(), gas_active_.end(), std::uint32_t{0});
+  } else if (hydro_->current_time() == ti) {  // inside the SPH step to ti
+    hydro_->active_particles(gas_active_);
+  } else {  // no gas particle's step ends at ti unless the SPH solver steps to it
+    gas_active_.clear();
+  }
   const auto a = hydro_->gravity_accelerations();
-  return HydroGas{gas_x_, gas_y_, gas_z_, f.ic_index, gas_active_, a[0], a[1], a[2]};
+  return HydroGas{&gas_changed_, hydro_->fields().ic_index, gas_active_, a[0], a[1], a[2]};
 }
 
 RunSummary Simulation::run(std::optional<long> task_dump_step) {

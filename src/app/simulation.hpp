@@ -56,8 +56,9 @@ class Simulation {
   void drift_collisionless(ParticleStore& particles, double dt) const;
   void drift_all(ParticleStore& particles, double dt) const;
   ConservedQuantities totals_at(double time) const;
-  // The SPH solver's gas at integer time ti for the gravity solver: positions predicted there,
-  // active where its step ends at ti (every particle with `all_active`).
+  // The SPH solver's gas at integer time ti for the gravity solver: the particles whose
+  // trajectory changed since the last call, and those whose step ends at ti (every particle
+  // with `all_active`).
   HydroGas gas_for_gravity(IntegerTime ti, bool all_active);
 
   RunParameters params_;
@@ -66,8 +67,8 @@ class Simulation {
   TopLevelGrid grid_;
   std::unique_ptr<HydroSolver> hydro_;
   std::unique_ptr<GravitySolver> gravity_;  // self-gravity and external potentials
-  std::vector<double> gas_x_, gas_y_, gas_z_;  // gas_for_gravity's arrays
-  std::vector<std::uint8_t> gas_active_;
+  ParticleTrajectories gas_changed_;  // gas_for_gravity's arrays
+  std::vector<std::uint32_t> gas_active_;
   double time_ = 0;
   int next_snapshot_number_ = 0;
 };

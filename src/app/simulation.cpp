@@ -294,6 +294,9 @@ ParticleStore Simulation::predicted_state(double time, SphFields* fields,
 }
 
 ConservedQuantities Simulation::totals_at(double time) const {
+  if (gravity_ && snapshot_totals_ && snapshot_totals_->state_time == time_ &&
+      snapshot_totals_->time == time)
+    return snapshot_totals_->totals;  // a full force evaluation saved
   if (gravity_) {
     GravityOutputFields g;
     ConservedQuantities q = conserved_quantities(predicted_state(time, nullptr, &g));
@@ -427,6 +430,11 @@ void Simulation::write_snapshot_at(double time) {
   GravityOutputFields gravity_fields;
   ParticleStore copy =
       predicted_state(time, hydro_ ? &fields : nullptr, gravity_ ? &gravity_fields : nullptr);
+  if (gravity_) {  // for a statistics output at the same time (totals_at)
+    ConservedQuantities q = conserved_quantities(copy);
+    q.potential_energy = gravity_fields.potential_energy;
+    snapshot_totals_ = SnapshotTotals{time_, time, q};
+  }
   SnapshotContent content = snapshot_content(time);
   // Potentials and accelerations of every particle that feels gravity.
   auto add_gravity_fields = [&](SnapshotParticleType& t) {
@@ -512,7 +520,8 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
   auto outputs_before = [&](double t, bool inclusive) {
     auto due = [&](double when) { return inclusive ? when <= t : when < t; };
     while (due(stats.next()) || due(snapshots.next())) {
-      if (stats.next() <= snapshots.next()) {
+      // At the same time the snapshot goes first: its totals serve the statistics.
+      if (stats.next() < snapshots.next()) {
         statistics.write(summary.steps, stats.next(), totals_at(stats.next()));
         stats.advance();
       } else {

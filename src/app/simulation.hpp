@@ -67,6 +67,13 @@ class Simulation {
   TopLevelGrid grid_;
   std::unique_ptr<HydroSolver> hydro_;
   std::unique_ptr<GravitySolver> gravity_;  // self-gravity and external potentials
+  // The totals of the last snapshot (with gravity: its potentials cost a full force
+  // evaluation), reused by a statistics output at the same time from the same state.
+  struct SnapshotTotals {
+    double state_time = 0, time = 0;
+    ConservedQuantities totals;
+  };
+  std::optional<SnapshotTotals> snapshot_totals_;
   ParticleTrajectories gas_changed_;  // gas_for_gravity's arrays
   std::vector<std::uint32_t> gas_active_;
   double time_ = 0;

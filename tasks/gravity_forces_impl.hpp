@@ -377,42 +377,86 @@ class FmmForces final : public GravityForces {
                                                                : SourceRule::take;
   }
 
-  // Particle i against source node A (the target's leaf failed the test with A): M2P where
-  // the test holds with r_B = 0, P2P at leaves.
-  void particle_interaction(std::int32_t i, std::int32_t a, const WalkSources& near,
-                            PairSum& sum, std::uint64_t& pairs, std::uint64_t& m2p) {
+  // M2P takes the particles a source node accepts this many at a time (lanes of
+  // multipole_expansion.hpp; the last batch is padded with copies of its last point).
+  static constexpr int m2p_lanes = 8;
+
+  // The active particles of a target leaf that failed the test with source node A, against
+  // A: each gets M2P where the test holds for it with r_B = 0, P2P at leaves, and A's children
+  // otherwise. The particles scratch[first, first + count) go through A's subtree together,
+  // each meeting the nodes in the order of its own walk, so each particle's sum (sums[i -
+  // leaf_begin]) is added up in the same order as if it walked alone; the particles a node
+  // accepts get M2P m2p_lanes at a time (vector instructions: a particle at a time, M2P and its
+  // Taylor coefficients took 62 % of the force time, docs/performance.md). The particles that
+  // go on are appended to `scratch` and removed again on return.
+  void particles_interaction(std::size_t first, std::size_t count, std::int32_t a,
+                             const WalkSources& near, std::int32_t leaf_begin,
+                             std::vector<std::int32_t>& scratch, std::vector<PairSum>& sums,
+                             std::uint64_t& pairs, std::uint64_t& m2p) {
     const SourceRule rule = source_rule(near, a);
     if (rule == SourceRule::skip) return;
     const OctreeNode& A = tree_->nodes()[a];
     const NodeSummary& s = summary_[a];
     const GravitySources& p = src_;
-    const double rx = p.x[i] - s.com[0], ry = p.y[i] - s.com[1], rz = p.z[i] - s.com[2];
-    const double r2 = rx * rx + ry * ry + rz * rz;
-    bool ok = rule == SourceRule::take && s.radius * s.radius < r2;
-    if (ok) {
-      const double r = std::sqrt(r2);
-      ok = r - s.radius >= std::max(p.support[i], s.max_support) &&
-           s.radius < settings_.theta_cr * r;
-      if (ok && settings_.mac == MultipoleAcceptance::adaptive && !a_previous_.empty())
-        ok = small_enough(estimated_error(s.mass, s.radius / r, r2), a_previous_[i]);
+    constexpr int W = m2p_lanes;
+    g::Lanes<W> lx, ly, lz;
+    std::array<std::int32_t, W> slot{};
+    int lanes = 0;
+    auto flush = [&] {
+      for (int w = lanes; w < W; ++w) {  // padding, results unused
+        lx[w] = lx[lanes - 1];
+        ly[w] = ly[lanes - 1];
+        lz[w] = lz[lanes - 1];
+      }
+      g::FieldAtPoints<W> f;
+      g::evaluate_multipole<P, W>(multipole_[a], lx, ly, lz, f);
+      for (int w = 0; w < lanes; ++w) {
+        PairSum& sum = sums[slot[w]];
+        sum.ax += f.ax[w];
+        sum.ay += f.ay[w];
+        sum.az += f.az[w];
+        sum.potential += f.potential[w];
+      }
+      m2p += static_cast<std::uint64_t>(lanes);
+      lanes = 0;
+    };
+    const std::size_t rest_first = scratch.size();
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::int32_t i = scratch[first + k];
+      const double rx = p.x[i] - s.com[0], ry = p.y[i] - s.com[1], rz = p.z[i] - s.com[2];
+      const double r2 = rx * rx + ry * ry + rz * rz;
+      bool ok = rule == SourceRule::take && s.radius * s.radius < r2;
+      if (ok) {
+        const double r = std::sqrt(r2);
+        ok = r - s.radius >= std::max(p.support[i], s.max_support) &&
+             s.radius < settings_.theta_cr * r;
+        if (ok && settings_.mac == MultipoleAcceptance::adaptive && !a_previous_.empty())
+          ok = small_enough(estimated_error(s.mass, s.radius / r, r2), a_previous_[i]);
+      }
+      if (!ok) {
+        scratch.push_back(i);
+        continue;
+      }
+      lx[lanes] = rx;
+      ly[lanes] = ry;
+      lz[lanes] = rz;
+      slot[lanes] = i - leaf_begin;
+      if (++lanes == W) flush();
     }
-    if (ok) {
-      const g::FieldAtPoint f = g::evaluate_multipole<P>(multipole_[a], rx, ry, rz);
-      sum.ax += f.ax;
-      sum.ay += f.ay;
-      sum.az += f.az;
-      sum.potential += f.potential;
-      ++m2p;
-      return;
-    }
-    if (A.leaf()) {
+    if (lanes) flush();
+    const std::size_t rest = scratch.size() - rest_first;
+    if (rest && A.leaf()) {
       make_current(A);
-      add_pairs(p, static_cast<std::size_t>(i), A.begin, A.end, sum);
-      pairs += static_cast<std::uint64_t>(A.count());
-      return;
+      for (std::size_t k = rest_first; k < rest_first + rest; ++k)
+        add_pairs(p, static_cast<std::size_t>(scratch[k]), A.begin, A.end,
+                  sums[scratch[k] - leaf_begin]);
+      pairs += static_cast<std::uint64_t>(A.count()) * rest;
+    } else if (rest) {
+      for (int c = 0; c < A.child_count; ++c)
+        particles_interaction(rest_first, rest, A.first_child + c, near, leaf_begin, scratch,
+                              sums, pairs, m2p);
     }
-    for (int c = 0; c < A.child_count; ++c)
-      particle_interaction(i, A.first_child + c, near, sum, pairs, m2p);
+    scratch.resize(rest_first);
   }
 
   void interact(std::int32_t b, std::int32_t a, const WalkSources& near, std::uint64_t& pairs,
@@ -437,12 +481,17 @@ class FmmForces final : public GravityForces {
         pair_interaction(b, a, pairs);
         return;
       }
-      for (std::int32_t i = B.begin; i < B.end; ++i) {
-        if (!is_active(i)) continue;
-        PairSum sum;
-        particle_interaction(i, a, near, sum, pairs, m2p);
-        add_to_results(i, sum);
-      }
+      // Per thread, reused (a walk runs inside one task and does not nest).
+      thread_local std::vector<std::int32_t> scratch;
+      thread_local std::vector<PairSum> sums;
+      scratch.clear();
+      for (std::int32_t i = B.begin; i < B.end; ++i)
+        if (is_active(i)) scratch.push_back(i);
+      sums.assign(static_cast<std::size_t>(B.count()), PairSum{});
+      const std::size_t count = scratch.size();
+      particles_interaction(0, count, a, near, B.begin, scratch, sums, pairs, m2p);
+      for (std::size_t k = 0; k < count; ++k)
+        add_to_results(scratch[k], sums[scratch[k] - B.begin]);
       return;
     }
     if (!A.leaf() && summary_[a].radius >= summary_[b].radius) {

@@ -230,6 +230,48 @@ double m2l_error(double D) {
 }
 }  // namespace
 
+// M2P at 8 points at once (the lanes the FMM uses on a leaf's particles) against one point at
+// a time, and a lane's result independent of the other lanes' points, bit for bit: the FMM
+// pads a batch with copies and batches depend on which particles are active, so the
+// results for any active subset and thread count stay the same
+// (ActiveSubsetAndThreadCountDoNotChangeResults).
+template <int P>
+void check_multipole_lanes() {
+  std::mt19937_64 rng(P);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  g::Coefficients<P> M{};
+  for (auto& m : M) m = u(rng);
+  constexpr int W = 8;
+  g::Lanes<W> x, y, z, x2, y2, z2;
+  for (int w = 0; w < W; ++w) {
+    x[w] = 3 + u(rng), y[w] = u(rng), z[w] = 2 * u(rng);
+    x2[w] = -2 + u(rng), y2[w] = 4 + u(rng), z2[w] = u(rng);
+  }
+  g::FieldAtPoints<W> f, f2;
+  g::evaluate_multipole<P, W>(M, x, y, z, f);
+  x2[3] = x[3], y2[3] = y[3], z2[3] = z[3];
+  g::evaluate_multipole<P, W>(M, x2, y2, z2, f2);
+  EXPECT_EQ(f.ax[3], f2.ax[3]) << "order " << P;
+  EXPECT_EQ(f.ay[3], f2.ay[3]) << "order " << P;
+  EXPECT_EQ(f.az[3], f2.az[3]) << "order " << P;
+  EXPECT_EQ(f.potential[3], f2.potential[3]) << "order " << P;
+  for (int w = 0; w < W; ++w) {
+    const g::FieldAtPoint one = g::evaluate_multipole<P>(M, x[w], y[w], z[w]);
+    const double a = std::hypot(one.ax, one.ay, one.az);
+    EXPECT_NEAR(f.ax[w], one.ax, 1e-14 * a) << "order " << P << " lane " << w;
+    EXPECT_NEAR(f.ay[w], one.ay, 1e-14 * a) << "order " << P << " lane " << w;
+    EXPECT_NEAR(f.az[w], one.az, 1e-14 * a) << "order " << P << " lane " << w;
+    EXPECT_NEAR(f.potential[w], one.potential, 1e-14 * std::abs(one.potential));
+  }
+}
+
+TEST(MultipoleAlgebra, MultipoleAtManyPointsAsAtOne) {
+  check_multipole_lanes<1>();
+  check_multipole_lanes<2>();
+  check_multipole_lanes<4>();
+  check_multipole_lanes<6>();
+}
+
 TEST(MultipoleAlgebra, ForceErrorFallsWithOrder) {
   // theta = (r_A + r_B) / |R0| is about 0.31 here. Measured worst relative errors
   // (2026-12-13): order 1: 2.9e-1, 2: 5.9e-2, 3: 1.1e-2, 4: 1.8e-3, 5: 4.2e-4, 6: 9.1e-5, i.e.

@@ -214,26 +214,48 @@ struct TaylorRecursion {
 };
 }  // namespace detail
 
-// Taylor coefficients a_n(R) of 1/|R| for |n| <= P (R != 0).
-template <int P>
-inline Coefficients<P> inverse_distance_taylor(double rx, double ry, double rz) {
+// Every function below that takes points does so for W of them at once ("lanes": arrays of W
+// values, one point each). Each lane goes through the same operations, so a loop over lanes in
+// each step of the unrolled recursion becomes vector instructions for W > 1 (M2P on the
+// particles of a leaf: 4x faster than one point at a time at order 4, measured), and a lane's
+// result does not depend on the other lanes.
+template <int W>
+using Lanes = std::array<double, W>;
+
+// Taylor coefficients a_n(R) of 1/|R| for |n| <= P (R != 0) at W points; a[n][w] for point w,
+// with a zero slot a[count] (read by the recursion's missing terms).
+template <int P, int W>
+using TaylorLanes = std::array<Lanes<W>, MultiIndices<P>::count + 1>;
+template <int P, int W>
+[[gnu::always_inline]] inline void inverse_distance_taylor(const Lanes<W>& rx, const Lanes<W>& ry, const Lanes<W>& rz,
+                                    TaylorLanes<P, W>& a) {
   using MI = MultiIndices<P>;
   static constexpr detail::TaylorRecursion<P> t{};
-  std::array<double, MI::count + 1> a;  // + the zero slot
-  a[MI::count] = 0.0;
-  const double r2 = rx * rx + ry * ry + rz * rz;
-  const double inv_r2 = 1.0 / r2;
-  a[0] = std::sqrt(inv_r2);
+  Lanes<W> inv_r2;
+  for (int w = 0; w < W; ++w) {
+    inv_r2[w] = 1.0 / (rx[w] * rx[w] + ry[w] * ry[w] + rz[w] * rz[w]);
+    a[0][w] = std::sqrt(inv_r2[w]);
+    a[MI::count][w] = 0.0;
+  }
   detail::static_for<MI::count - 1>([&](auto k) {
     constexpr std::size_t i = decltype(k)::value + 1;
     constexpr auto f = t.first[i];
     constexpr auto g = t.second[i];
-    const double first = rx * a[f[0]] + ry * a[f[1]] + rz * a[f[2]];
-    const double second = a[g[0]] + a[g[1]] + a[g[2]];
-    a[i] = -(t.c_first[i] * first + t.c_second[i] * second) * inv_r2;
+    for (int w = 0; w < W; ++w) {
+      const double first = rx[w] * a[f[0]][w] + ry[w] * a[f[1]][w] + rz[w] * a[f[2]][w];
+      const double second = a[g[0]][w] + a[g[1]][w] + a[g[2]][w];
+      a[i][w] = -(t.c_first[i] * first + t.c_second[i] * second) * inv_r2[w];
+    }
   });
+}
+
+// One point.
+template <int P>
+inline Coefficients<P> inverse_distance_taylor(double rx, double ry, double rz) {
+  TaylorLanes<P, 1> a;
+  inverse_distance_taylor<P, 1>({rx}, {ry}, {rz}, a);
   Coefficients<P> out;
-  for (int i = 0; i < MI::count; ++i) out[i] = a[i];
+  for (int i = 0; i < MultiIndices<P>::count; ++i) out[i] = a[i][0];
   return out;
 }
 
@@ -302,12 +324,18 @@ inline FieldAtPoint evaluate_local(const Coefficients<P>& L, double yx, double y
 // M2P: potential and acceleration (per unit G) at R = x - z_A from source moments M about
 // z_A, without a local expansion: phi = -G sum_n (-1)^|n| M_n a_n(R) and, since
 // d a_n / dR_i = (n_i + 1) a_{n + e_i}, a_i = G sum_n (-1)^|n| M_n (n_i + 1) a_{n + e_i}(R).
-template <int P>
-inline FieldAtPoint evaluate_multipole(const Coefficients<P>& M, double rx, double ry,
-                                       double rz) {
+// At W points (lanes) at once.
+template <int W>
+struct FieldAtPoints {
+  Lanes<W> potential{}, ax{}, ay{}, az{};  // phi / G and a / G
+};
+template <int P, int W>
+[[gnu::always_inline]] inline void evaluate_multipole(const Coefficients<P>& M, const Lanes<W>& rx, const Lanes<W>& ry,
+                               const Lanes<W>& rz, FieldAtPoints<W>& f) {
   using MI = MultiIndices<P>;
   using MJ = MultiIndices<P + 1>;
-  const Coefficients<P + 1> a = inverse_distance_taylor<P + 1>(rx, ry, rz);
+  TaylorLanes<P + 1, W> a;
+  inverse_distance_taylor<P + 1, W>(rx, ry, rz, a);
   // MultiIndices<P> lists the first entries of MultiIndices<P + 1> in the same order, so n
   // has the same index in both; n + e_d is found as the entry whose minus[d] is n.
   [[maybe_unused]] static constexpr auto plus = [] {
@@ -317,18 +345,28 @@ inline FieldAtPoint evaluate_multipole(const Coefficients<P>& M, double rx, doub
         if (MJ::minus[j][d] >= 0 && MJ::minus[j][d] < MI::count) t[MJ::minus[j][d]][d] = j;
     return t;
   }();
-  FieldAtPoint f;
+  f = FieldAtPoints<W>{};
   detail::static_for<MI::count>([&](auto k) {
     constexpr std::size_t i = decltype(k)::value;
     constexpr auto n = MI::list[i];
     constexpr auto up = plus[i];
     const double m = MI::order_of(i) % 2 ? -M[i] : M[i];
-    f.potential -= m * a[i];
-    f.ax += m * (n[0] + 1) * a[up[0]];
-    f.ay += m * (n[1] + 1) * a[up[1]];
-    f.az += m * (n[2] + 1) * a[up[2]];
+    for (int w = 0; w < W; ++w) {
+      f.potential[w] -= m * a[i][w];
+      f.ax[w] += m * (n[0] + 1) * a[up[0]][w];
+      f.ay[w] += m * (n[1] + 1) * a[up[1]][w];
+      f.az[w] += m * (n[2] + 1) * a[up[2]][w];
+    }
   });
-  return f;
+}
+
+// One point.
+template <int P>
+inline FieldAtPoint evaluate_multipole(const Coefficients<P>& M, double rx, double ry,
+                                       double rz) {
+  FieldAtPoints<1> f;
+  evaluate_multipole<P, 1>(M, {rx}, {ry}, {rz}, f);
+  return {f.potential[0], f.ax[0], f.ay[0], f.az[0]};
 }
 
 // The "power" of order p of a multipole, sum over |n| = p of |M_n|: a bound on how strongly

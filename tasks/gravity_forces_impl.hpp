@@ -377,9 +377,65 @@ class FmmForces final : public GravityForces {
                                                                : SourceRule::take;
   }
 
-  // M2P takes the particles a source node accepts this many at a time (lanes of
-  // multipole_expansion.hpp; the last batch is padded with copies of its last point).
+  // M2P takes the particles a source node accepts this many at a time, M2L the sources a
+  // target node accepts (lanes of multipole_expansion.hpp; a last, partial batch is padded:
+  // M2P with copies of its last point, M2L with a source of zero moments).
+  // (At order 6 the M2L lanes were 5 % slower in the FMM, though faster alone: one at a
+  // time there.)
   static constexpr int m2p_lanes = 8;
+  static constexpr int m2l_lanes = P <= 5 ? 8 : 1;
+
+  // The sources waiting for M2L onto one target node.
+  struct M2lBatch {
+    int count = 0;
+    std::array<const g::Coefficients<P>*, m2l_lanes> source{};
+    g::Lanes<m2l_lanes> rx{}, ry{}, rz{};
+  };
+
+  // One walk from (t, root): which sources it takes, its counts, and its buffers (reused per
+  // thread: a walk runs inside one task and does not nest). M2L batches are kept per node of
+  // t's subtree (t, then [first_child, descendants_end)): a node's batches are runs of its own
+  // sequence of accepted sources, whatever the walk does elsewhere, so its sums do not depend
+  // on which other particles are active.
+  struct Walk {
+    const WalkSources& near;
+    std::int32_t target = 0, first_child = 0;
+    std::uint64_t pairs = 0, m2l = 0, m2p = 0;
+    std::vector<M2lBatch>& batches;
+    std::vector<std::int32_t>& waiting;  // nodes with a partial batch
+    std::vector<std::int32_t>& scratch;  // particles_interaction's particle lists
+    std::vector<PairSum>& sums;          // and their sums
+    M2lBatch& batch_of(std::int32_t b) {
+      return batches[b == target ? 0 : static_cast<std::size_t>(b - first_child + 1)];
+    }
+  };
+
+  void queue_m2l(Walk& w, std::int32_t b, std::int32_t a, double rx, double ry, double rz) {
+    ++w.m2l;
+    if constexpr (m2l_lanes == 1) {
+      g::add_multipole_to_local<P>(local_[b], multipole_[a], rx, ry, rz);
+      return;
+    }
+    M2lBatch& q = w.batch_of(b);
+    if (q.count == 0) w.waiting.push_back(b);
+    q.source[q.count] = &multipole_[a];
+    q.rx[q.count] = rx;
+    q.ry[q.count] = ry;
+    q.rz[q.count] = rz;
+    if (++q.count == m2l_lanes) flush_m2l(b, q);
+  }
+
+  void flush_m2l(std::int32_t b, M2lBatch& q) {
+    static const g::Coefficients<P> none{};
+    for (int k = q.count; k < m2l_lanes; ++k) {
+      q.source[k] = &none;
+      q.rx[k] = q.rx[q.count - 1];
+      q.ry[k] = q.ry[q.count - 1];
+      q.rz[k] = q.rz[q.count - 1];
+    }
+    g::add_multipole_to_local<P, m2l_lanes>(local_[b], q.source, q.rx, q.ry, q.rz);
+    q.count = 0;
+  }
 
   // The active particles of a target leaf that failed the test with source node A, against
   // A: each gets M2P where the test holds for it with r_B = 0, P2P at leaves, and A's children
@@ -390,10 +446,10 @@ class FmmForces final : public GravityForces {
   // Taylor coefficients took 62 % of the force time, docs/performance.md). The particles that
   // go on are appended to `scratch` and removed again on return.
   void particles_interaction(std::size_t first, std::size_t count, std::int32_t a,
-                             const WalkSources& near, std::int32_t leaf_begin,
-                             std::vector<std::int32_t>& scratch, std::vector<PairSum>& sums,
-                             std::uint64_t& pairs, std::uint64_t& m2p) {
-    const SourceRule rule = source_rule(near, a);
+                             std::int32_t leaf_begin, Walk& walk) {
+    const SourceRule rule = source_rule(walk.near, a);
+    std::vector<std::int32_t>& scratch = walk.scratch;
+    std::vector<PairSum>& sums = walk.sums;
     if (rule == SourceRule::skip) return;
     const OctreeNode& A = tree_->nodes()[a];
     const NodeSummary& s = summary_[a];
@@ -417,7 +473,7 @@ class FmmForces final : public GravityForces {
         sum.az += f.az[w];
         sum.potential += f.potential[w];
       }
-      m2p += static_cast<std::uint64_t>(lanes);
+      walk.m2p += static_cast<std::uint64_t>(lanes);
       lanes = 0;
     };
     const std::size_t rest_first = scratch.size();
@@ -450,25 +506,22 @@ class FmmForces final : public GravityForces {
       for (std::size_t k = rest_first; k < rest_first + rest; ++k)
         add_pairs(p, static_cast<std::size_t>(scratch[k]), A.begin, A.end,
                   sums[scratch[k] - leaf_begin]);
-      pairs += static_cast<std::uint64_t>(A.count()) * rest;
+      walk.pairs += static_cast<std::uint64_t>(A.count()) * rest;
     } else if (rest) {
       for (int c = 0; c < A.child_count; ++c)
-        particles_interaction(rest_first, rest, A.first_child + c, near, leaf_begin, scratch,
-                              sums, pairs, m2p);
+        particles_interaction(rest_first, rest, A.first_child + c, leaf_begin, walk);
     }
     scratch.resize(rest_first);
   }
 
-  void interact(std::int32_t b, std::int32_t a, const WalkSources& near, std::uint64_t& pairs,
-                std::uint64_t& m2l, std::uint64_t& m2p) {
+  void interact(std::int32_t b, std::int32_t a, Walk& walk) {
     if (summary_[b].active == 0) return;
-    const SourceRule rule = source_rule(near, a);
+    const SourceRule rule = source_rule(walk.near, a);
     if (rule == SourceRule::skip) return;
     const auto nodes = tree_->nodes();
     double rx, ry, rz;
     if (rule == SourceRule::take && accept(b, a, rx, ry, rz)) {
-      g::add_multipole_to_local<P>(local_[b], multipole_[a], rx, ry, rz);
-      ++m2l;
+      queue_m2l(walk, b, a, rx, ry, rz);
       return;
     }
     const OctreeNode& B = nodes[b];
@@ -478,28 +531,26 @@ class FmmForces final : public GravityForces {
       // onto a large leaf (the sparse halo's) misses its error estimate, measured, where
       // splitting A at node level would keep it.
       if (A.leaf()) {
-        pair_interaction(b, a, pairs);
+        pair_interaction(b, a, walk.pairs);
         return;
       }
-      // Per thread, reused (a walk runs inside one task and does not nest).
-      thread_local std::vector<std::int32_t> scratch;
-      thread_local std::vector<PairSum> sums;
+      std::vector<std::int32_t>& scratch = walk.scratch;
       scratch.clear();
       for (std::int32_t i = B.begin; i < B.end; ++i)
         if (is_active(i)) scratch.push_back(i);
-      sums.assign(static_cast<std::size_t>(B.count()), PairSum{});
+      walk.sums.assign(static_cast<std::size_t>(B.count()), PairSum{});
       const std::size_t count = scratch.size();
-      particles_interaction(0, count, a, near, B.begin, scratch, sums, pairs, m2p);
+      particles_interaction(0, count, a, B.begin, walk);
       for (std::size_t k = 0; k < count; ++k)
-        add_to_results(scratch[k], sums[scratch[k] - B.begin]);
+        add_to_results(scratch[k], walk.sums[scratch[k] - B.begin]);
       return;
     }
     if (!A.leaf() && summary_[a].radius >= summary_[b].radius) {
       for (int c = 0; c < A.child_count; ++c)
-        interact(b, A.first_child + c, near, pairs, m2l, m2p);
+        interact(b, A.first_child + c, walk);
     } else {
       for (int c = 0; c < B.child_count; ++c)
-        interact(B.first_child + c, a, near, pairs, m2l, m2p);
+        interact(B.first_child + c, a, walk);
     }
   }
 
@@ -562,12 +613,24 @@ class FmmForces final : public GravityForces {
 
   // One of t's interaction tasks: the walk from (t, root) over the sources `w` takes (the
   // long-range task, first in t's chain, zeroes t's sums before it).
-  void walk(std::int32_t t, const WalkSources& w) {
-    std::uint64_t pairs = 0, m2l = 0, m2p = 0;
-    interact(t, 0, w, pairs, m2l, m2p);
-    pairs_ += pairs;
-    m2l_ += m2l;
-    m2p_ += m2p;
+  void walk(std::int32_t t, const WalkSources& sources) {
+    thread_local std::vector<M2lBatch> batches;
+    thread_local std::vector<std::int32_t> waiting, scratch;
+    thread_local std::vector<PairSum> sums;
+    const OctreeNode& T = tree_->nodes()[t];
+    const std::size_t subtree =
+        T.leaf() ? 1 : static_cast<std::size_t>(T.descendants_end - T.first_child + 1);
+    if (batches.size() < subtree) batches.resize(subtree);  // every count is 0 between walks
+    waiting.clear();
+    Walk w{sources, t, T.first_child, 0, 0, 0, batches, waiting, scratch, sums};
+    interact(t, 0, w);
+    for (std::int32_t b : waiting) {  // the partial batches
+      M2lBatch& q = w.batch_of(b);
+      if (q.count) flush_m2l(b, q);
+    }
+    pairs_ += w.pairs;
+    m2l_ += w.m2l;
+    m2p_ += w.m2p;
   }
 
   void evaluate_leaf(std::int32_t leaf) {

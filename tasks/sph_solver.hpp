@@ -82,11 +82,11 @@ class HydroSolver {
   // kick and position correction) change w or x. Another solver that follows the gas
   // (gravity) drifts it itself and takes only these: every particle at the first call and
   // after initialise(), then those of the last step. Written into `out` at physical time t
-  // (the current time or later, before the next step), and forgotten here.
+  // (the current time or later, before the next step), and forgotten here. (In a periodic
+  // box the positions are wrapped into it; the follower's then agree modulo the box.)
   virtual void take_changed_trajectories(double t, ParticleTrajectories& out) = 0;
-  // The particles whose step ends at the current time, in the solver's order (for another
-  // solver's tasks in the step's graph, CoScheduledTasks; every particle after initialise()
-  // has not yet run).
+  // The particles whose step ends at the current time, in the solver's order: for another
+  // solver's tasks in the step's graph (a CoScheduledTasks call).
   virtual void active_particles(std::vector<std::uint32_t>& out) const = 0;
   // Where the gravity solver writes the gravitational accelerations (with
   // SphSolverSettings::gravity; fields().ic_index keys the particles), for the active

@@ -227,8 +227,10 @@ using Lanes = std::array<double, W>;
 template <int P, int W>
 using TaylorLanes = std::array<Lanes<W>, MultiIndices<P>::count + 1>;
 template <int P, int W>
-[[gnu::always_inline]] inline void inverse_distance_taylor(const Lanes<W>& rx, const Lanes<W>& ry, const Lanes<W>& rz,
-                                    TaylorLanes<P, W>& a) {
+[[gnu::always_inline]] inline void inverse_distance_taylor(const Lanes<W>& rx,
+                                                           const Lanes<W>& ry,
+                                                           const Lanes<W>& rz,
+                                                           TaylorLanes<P, W>& a) {
   using MI = MultiIndices<P>;
   static constexpr detail::TaylorRecursion<P> t{};
   Lanes<W> inv_r2;

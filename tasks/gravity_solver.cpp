@@ -357,10 +357,7 @@ class GravitySolverImpl final : public GravitySolver {
     for (std::size_t m = 0; m < c.index.size(); ++m) {
       const std::size_t i = entry_of_gas_[gas.ic_index[c.index[m]]];
       const std::int32_t k = slot_of_entry_[i];
-      if (node_state_[k].load(std::memory_order_relaxed) != current) {
-        drift_node(static_cast<std::size_t>(k));
-        node_state_[k].store(current, std::memory_order_relaxed);
-      }
+      make_current(static_cast<std::size_t>(k));
       p_.x[i] = c.x[m];
       p_.y[i] = c.y[m];
       p_.z[i] = c.z[m];
@@ -403,17 +400,15 @@ class GravitySolverImpl final : public GravitySolver {
     }
     const auto task_nodes = tree_.task_nodes();
     slot_of_.assign(tree_.nodes().size(), -1);
-    for (std::size_t k = 0; k < task_nodes.size(); ++k)
-      slot_of_[task_nodes[k]] = static_cast<std::int32_t>(k);
     node_drift_.assign(task_nodes.size(), ti_now_);  // every particle was drifted to now
     node_state_ = std::make_unique<std::atomic<std::uint8_t>[]>(task_nodes.size());
-    for (std::size_t k = 0; k < task_nodes.size(); ++k) node_state_[k].store(current);
     node_end_.resize(task_nodes.size());
-    for (std::size_t k = 0; k < task_nodes.size(); ++k)
-      node_end_[k] = earliest_end(tree_.nodes()[task_nodes[k]]);
     slot_of_entry_.resize(p_.size());
     for (std::size_t k = 0; k < task_nodes.size(); ++k) {
       const OctreeNode& node = tree_.nodes()[task_nodes[k]];
+      slot_of_[task_nodes[k]] = static_cast<std::int32_t>(k);
+      node_state_[k].store(current);
+      node_end_[k] = earliest_end(node);
       std::fill(slot_of_entry_.begin() + node.begin, slot_of_entry_.begin() + node.end,
                 static_cast<std::int32_t>(k));
     }

@@ -300,6 +300,37 @@ TEST(SphPairForce, SphenixSymmetricInteractionEqualsTwoOneSidedOnes) {
   EXPECT_GT(heat_flows, 100);
 }
 
+// The ghost's Newton step on ln h: where rho(h) is a power law A h^-p (p = 0: a uniform
+// medium) one step from within the factor-2 limit lands on h = eta (m / rho)^(1/nu) to
+// round-off, for the step F = rho - m (eta/h)^nu would leave (nu + 1) (dh/h)^2 behind. Far
+// from the root the step is limited to a factor of 2, and an isolated particle (rho falling
+// faster than h^-nu) moves by that factor towards the root.
+TEST(SmoothingLength, NewtonStepLandsOnTheRootOfAPowerLawDensity) {
+  const double m = 0.7, eta = 1.2348;
+  for (int nu = 1; nu <= 3; ++nu)
+    for (double p : {0.0, 0.4, 0.9 * nu}) {
+      const double A = 3.0;
+      const double root = std::pow(m * std::pow(eta, nu) / A, 1.0 / (nu - p));
+      auto rho = [&](double h) { return A * std::pow(h, -p); };
+      auto drho_dh = [&](double h) { return -p * A * std::pow(h, -p - 1.0); };
+      for (double start : {0.55, 0.8, 0.99, 1.01, 1.3, 1.9}) {
+        const double h = start * root;
+        const double h_new = newton_smoothing_length(h, rho(h), drho_dh(h), m, eta, nu);
+        EXPECT_NEAR(h_new / root, 1.0, 1e-13) << "nu " << nu << " p " << p << " start " << start;
+      }
+      EXPECT_DOUBLE_EQ(newton_smoothing_length(0.1 * root, rho(0.1 * root), drho_dh(0.1 * root),
+                                               m, eta, nu),
+                       0.2 * root);
+      EXPECT_DOUBLE_EQ(newton_smoothing_length(10.0 * root, rho(10.0 * root),
+                                               drho_dh(10.0 * root), m, eta, nu),
+                       5.0 * root);
+    }
+  // Isolated: rho = m W(0) h^-nu-like self term falling faster than the target.
+  const double h = 1.0, target = 0.7 * std::pow(1.2348, 3);
+  EXPECT_DOUBLE_EQ(newton_smoothing_length(h, 0.5 * target, -10.0 * target, 0.7, 1.2348, 3), 2.0);
+  EXPECT_DOUBLE_EQ(newton_smoothing_length(h, 2.0 * target, -10.0 * target, 0.7, 1.2348, 3), 0.5);
+}
+
 // The viscosity switch: alpha jumps to alpha_loc = alpha_max S / (c^2 + S) when a converging
 // flow steepens (div v falling), decays towards alpha_loc on H / (length c) otherwise, and
 // stays in [alpha_min, alpha_max].

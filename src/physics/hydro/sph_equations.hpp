@@ -101,14 +101,19 @@ inline double velocity_curl(const DensityIncrement& sum, double rho, double omeg
          (omega * rho);
 }
 
-// One Newton-Raphson step on F(h) = rho(h) - m (eta/h)^nu = 0 (rho from the summation,
-// m (eta/h)^nu the density that h = eta (m/rho)^(1/nu) asks for), limited to a factor of 2.
+// One Newton-Raphson step on G(ln h) = ln rho(h) - ln(m (eta/h)^nu) = 0 (rho from the
+// summation, m (eta/h)^nu the density that h = eta (m/rho)^(1/nu) asks for), limited to a
+// factor of 2. In ln h the target term is linear, so only rho(h)'s own curvature is left:
+// for a nearly uniform density one step lands on the root, where the same step on
+// F = rho - m (eta/h)^nu leaves an error of about (nu + 1) (dh/h)^2 and the ghost a further
+// density loop (measured: docs/performance.md, "Individual time steps").
 inline double newton_smoothing_length(double h, double rho, double drho_dh, double m,
                                       double eta, int dimension) {
   const double target = m * std::pow(eta / h, dimension);
-  const double F = rho - target;
-  const double dF = drho_dh + dimension * target / h;
-  double h_new = dF != 0.0 ? h - F / dF : 2.0 * h;
+  const double G = std::log(rho / target);
+  const double dG = h * drho_dh / rho + dimension;  // dG / d ln h
+  // dG <= 0: rho falls faster than h^-nu (an isolated particle); step by 2 towards the root.
+  double h_new = dG > 0.0 ? h * std::exp(-G / dG) : (G < 0.0 ? 2.0 * h : 0.5 * h);
   if (!(h_new > 0.5 * h)) h_new = 0.5 * h;  // also catches NaN
   if (h_new > 2.0 * h) h_new = 2.0 * h;
   return h_new;

@@ -32,6 +32,7 @@
 #include <iostream>
 
 #include "core/error.hpp"
+#include "tasks/parallel_permute.hpp"
 #include "tasks/sph_solver.hpp"
 #include "tasks/task_graph.hpp"
 #include "tasks/task_kinds.hpp"
@@ -424,8 +425,8 @@ class SphSolverImpl final : public HydroSolver {
     for (std::size_t i = 0; i < n; ++i) radius[i] = K::gamma * gas_.h[i];
     std::vector<std::size_t> order;
     tree_ = CellTree::build(box, gas_.x, gas_.y, gas_.z, radius, settings_.tree, order);
-    permute(gas_, order);
-    permute(fields_, order);
+    permute_in_parallel(gas_, order, permute_scratch_);
+    permute_in_parallel(fields_, order, permute_scratch_);
     if (!changed_trajectories_.empty()) {  // to the new order
       std::vector<std::uint32_t> new_index(n);
       for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
@@ -1173,6 +1174,7 @@ class SphSolverImpl final : public HydroSolver {
   std::vector<CellTasks> ids_;
   std::vector<CellReport> reports_;
   std::vector<CellState> cell_state_;
+  PermuteScratch permute_scratch_;  // the rebuild's reordering of the particle arrays
   std::vector<std::uint8_t> cell_active_, cell_needed_, leaf_active_;
   std::vector<int> leaf_min_new_bin_;  // written by the time-step task of the leaf's cell
   std::vector<std::int32_t> active_cells_, needed_cells_;

@@ -300,6 +300,80 @@ TEST(SphPairForce, SphenixSymmetricInteractionEqualsTwoOneSidedOnes) {
   EXPECT_GT(heat_flows, 100);
 }
 
+// The leaves' neighbour lists (CellTree::finish) against brute force: leaf b, with a periodic
+// shift, is in leaf a's list exactly when their boxes are within max(r_a, r_b) + drift_a +
+// drift_b, in the fixed order (shift, then leaf); open and periodic boxes, 2D and 3D, radii
+// spread over a factor of 10 (so that leaves' reaches differ), and a clump of coincident
+// particles larger than a task cell (a leaf that cannot split gets a task cell of its own).
+TEST(CellTree, LeafNeighbourListsEqualBruteForce) {
+  for (int dim : {2, 3})
+    for (bool periodic : {false, true}) {
+      Box box;
+      box.size = {1.0, 0.8, 0.6};
+      box.periodic = periodic;
+      box.dimension = dim;
+      const std::size_t n = dim == 3 ? 2500 : 1200;
+      std::mt19937_64 rng(42 + dim);
+      std::uniform_real_distribution<double> unit(0.0, 1.0);
+      std::vector<double> x(n), y(n), z(n, 0.0), r(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        x[i] = box.size[0] * unit(rng);
+        y[i] = box.size[1] * unit(rng);
+        if (dim == 3) z[i] = box.size[2] * unit(rng);
+        r[i] = 0.015 * std::pow(10.0, unit(rng));
+      }
+      // 100 coincident particles: a leaf that cannot split, above the task cell size.
+      for (std::size_t i = 0; i < 100; ++i) x[i] = y[i] = z[i] = 0.3 * (dim == 3);
+      TreeParameters params;
+      params.task_cell_size = 60;
+      params.leaf_size = 12;
+      params.max_top_level_cells = 6;
+      std::vector<std::size_t> order;
+      CellTree tree = CellTree::build(box, x, y, z, r, params, order);
+      auto reorder = [&](std::vector<double>& a) {
+        const std::vector<double> old = a;
+        for (std::size_t i = 0; i < n; ++i) a[i] = old[order[i]];
+      };
+      reorder(x), reorder(y), reorder(z), reorder(r);
+      tree.finish(x, y, z, r);
+      const auto leaves = tree.leaves();
+      const auto nodes = tree.nodes();
+      ASSERT_GT(tree.task_cells().size(), 10u);
+      for (const Leaf& leaf : leaves) {  // every leaf in its task cell's range
+        const TaskCell& tc = tree.task_cells()[leaf.task_cell];
+        const auto l = static_cast<std::int32_t>(&leaf - leaves.data());
+        EXPECT_TRUE(l >= tc.leaf_begin && l < tc.leaf_end);
+      }
+      std::size_t total = 0;
+      for (const Leaf& a : leaves) {
+        std::vector<LeafNeighbour> expected;
+        const int images = periodic ? 1 : 0;
+        for (int sx = -images; sx <= images; ++sx)
+          for (int sy = -images; sy <= images; ++sy)
+            for (int sz = dim == 3 ? -images : 0; sz <= (dim == 3 ? images : 0); ++sz) {
+              const std::array<double, 3> shift{sx * box.size[0], sy * box.size[1],
+                                                sz * box.size[2]};
+              for (std::size_t b = 0; b < leaves.size(); ++b)
+                if (box_distance(nodes[a.node].box, nodes[leaves[b].node].box, shift) <=
+                    std::max(a.radius, leaves[b].radius) + a.drift_allowed +
+                        leaves[b].drift_allowed)
+                  expected.push_back({static_cast<std::int32_t>(b), shift});
+            }
+        std::sort(expected.begin(), expected.end(), [](const auto& p, const auto& q) {
+          return p.shift != q.shift ? p.shift < q.shift : p.leaf < q.leaf;
+        });
+        const auto found = tree.leaf_neighbours(a);
+        ASSERT_EQ(found.size(), expected.size()) << "dim " << dim << " periodic " << periodic;
+        for (std::size_t k = 0; k < found.size(); ++k) {
+          EXPECT_EQ(found[k].leaf, expected[k].leaf);
+          EXPECT_EQ(found[k].shift, expected[k].shift);
+        }
+        total += found.size();
+      }
+      EXPECT_GT(total, 10 * leaves.size());  // the lists are not trivially short
+    }
+}
+
 // The ghost's Newton step on ln h: where rho(h) is a power law A h^-p (p = 0: a uniform
 // medium) one step from within the factor-2 limit lands on h = eta (m / rho)^(1/nu) to
 // round-off, for the step F = rho - m (eta/h)^nu would leave (nu + 1) (dh/h)^2 behind. Far

@@ -68,18 +68,6 @@ void CellTree::split(std::int32_t node_index, std::span<const double> x,
       static_cast<std::int32_t>(leaves_.size());
   if (count == 0) return;
 
-  const bool opens_task_cell = !in_task_cell && count <= params_.task_cell_size;
-  const std::size_t task_cell_index = task_cells_.size();
-  if (opens_task_cell) {
-    TaskCell tc;
-    tc.begin = node.begin;
-    tc.end = node.end;
-    tc.node = node_index;
-    tc.top_level_cell = node.top_level_cell;
-    tc.leaf_begin = static_cast<std::int32_t>(leaves_.size());
-    task_cells_.push_back(tc);
-  }
-
   // Children split the bounding cube of the node's particles along the evolved axes.
   const int dim = box_.dimension;
   const int nchildren = 1 << dim;
@@ -110,6 +98,21 @@ void CellTree::split(std::int32_t node_index, std::span<const double> x,
     // Coincident particles all fall in one octant: such a node stays a leaf.
     splittable = std::none_of(child_start.begin() + 1, child_start.begin() + nchildren + 1,
                               [&](std::int32_t c) { return c == count; });
+  }
+
+  // A node that cannot split (coincident particles) opens a task cell of its own even above
+  // task_cell_size: every leaf lies in exactly one task cell.
+  const bool opens_task_cell =
+      !in_task_cell && (count <= params_.task_cell_size || !splittable);
+  const std::size_t task_cell_index = task_cells_.size();
+  if (opens_task_cell) {
+    TaskCell tc;
+    tc.begin = node.begin;
+    tc.end = node.end;
+    tc.node = node_index;
+    tc.top_level_cell = node.top_level_cell;
+    tc.leaf_begin = static_cast<std::int32_t>(leaves_.size());
+    task_cells_.push_back(tc);
   }
 
   if (!splittable) {
@@ -201,18 +204,32 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
   const auto& n = grid_.cells_per_dim();
   const auto& w = grid_.cell_size();
   const int dim = box_.dimension;
-  // Each leaf's list on its own (in parallel: this is most of a rebuild), then concatenated in
-  // leaf order.
-  std::vector<std::vector<LeafNeighbour>> found_of(leaves_.size());
-  tbb::parallel_for(std::size_t{0}, leaves_.size(), [&](std::size_t l) {
-    const Leaf& leaf = leaves_[l];
-    std::vector<LeafNeighbour>& found = found_of[l];
-    const BoundingBox& b = nodes_[leaf.node].box;
-    const double reach = std::max(leaf.radius, global_radius) + leaf.drift_allowed + global_drift;
+  // Leaf b (shifted) is in leaf a's list when their boxes are within max(r_a, r_b) + drift_a +
+  // drift_b. Each task cell first collects, from the top-level cells in its reach, the leaves
+  // that pass that test against the whole cell (its box, largest radius and drift: a superset,
+  // since a node failing it has no leaf passing it), sorts them once into the lists' fixed
+  // order (by shift, then leaf, so that every sum over neighbours is reproducible), and keeps
+  // for each of its leaves those that pass against the leaf. One descent and one sort per task
+  // cell instead of per leaf: 1.7x faster than that (docs/performance.md, "Individual time
+  // steps"). The task cells it reads come from the same lists. Each task cell on its own (in
+  // parallel), then concatenated in cell order, which is leaf order.
+  struct CellLists {
+    std::vector<LeafNeighbour> found;  // its leaves' lists, one after the other
+    std::vector<std::int32_t> count;   // per leaf
+    std::vector<std::int32_t> cells_read;
+  };
+  std::vector<CellLists> lists_of(task_cells_.size());
+  tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
+    const TaskCell& tc = task_cells_[c];
+    CellLists& lists = lists_of[c];
+    if (tc.leaf_begin == tc.leaf_end) return;
+    const TreeNode& cell = nodes_[tc.node];
+    std::vector<LeafNeighbour> candidates;
+    const double reach = std::max(cell.max_radius, global_radius) + cell.max_drift + global_drift;
     std::array<int, 3> first{0, 0, 0}, last{0, 0, 0};
     for (int d = 0; d < dim; ++d) {
-      first[d] = static_cast<int>(std::floor((b.lo[d] - reach) / w[d]));
-      last[d] = static_cast<int>(std::floor((b.hi[d] + reach) / w[d]));
+      first[d] = static_cast<int>(std::floor((cell.box.lo[d] - reach) / w[d]));
+      last[d] = static_cast<int>(std::floor((cell.box.hi[d] + reach) / w[d]));
       if (!box_.periodic) {
         first[d] = std::max(first[d], 0);
         last[d] = std::min(last[d], n[d] - 1);
@@ -230,64 +247,69 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
             shift[d] = static_cast<double>((idx[d] - m) / n[d]) * box_.size[d];
           }
           const int root = (wrapped[0] * n[1] + wrapped[1]) * n[2] + wrapped[2];
-          collect_neighbours(static_cast<std::int32_t>(l), root, shift, found);
+          collect_neighbours(cell, root, shift, candidates);
         }
-    // A fixed order (by shift, then leaf) makes every sum over neighbours reproducible.
-    std::sort(found.begin(), found.end(), [](const LeafNeighbour& p, const LeafNeighbour& q) {
-      if (p.shift != q.shift) return p.shift < q.shift;
-      return p.leaf < q.leaf;
-    });
+    std::sort(candidates.begin(), candidates.end(),
+              [](const LeafNeighbour& p, const LeafNeighbour& q) {
+                if (p.shift != q.shift) return p.shift < q.shift;
+                return p.leaf < q.leaf;
+              });
+    for (std::int32_t l = tc.leaf_begin; l < tc.leaf_end; ++l) {
+      const Leaf& leaf = leaves_[l];
+      const BoundingBox& b = nodes_[leaf.node].box;
+      const std::size_t before = lists.found.size();
+      for (const LeafNeighbour& nb : candidates) {
+        const Leaf& other = leaves_[nb.leaf];
+        if (box_distance(b, nodes_[other.node].box, nb.shift) <=
+            std::max(leaf.radius, other.radius) + leaf.drift_allowed + other.drift_allowed)
+          lists.found.push_back(nb);
+      }
+      lists.count.push_back(static_cast<std::int32_t>(lists.found.size() - before));
+    }
+    for (const LeafNeighbour& nb : lists.found)
+      lists.cells_read.push_back(leaves_[nb.leaf].task_cell);
+    std::sort(lists.cells_read.begin(), lists.cells_read.end());
+    lists.cells_read.erase(std::unique(lists.cells_read.begin(), lists.cells_read.end()),
+                           lists.cells_read.end());
   });
   std::size_t total = 0;
-  for (std::size_t l = 0; l < leaves_.size(); ++l) {
-    Leaf& leaf = leaves_[l];
-    leaf.neighbours_begin = static_cast<std::int32_t>(total);
-    total += found_of[l].size();
-    leaf.neighbours_end = static_cast<std::int32_t>(total);
-  }
-  neighbours_.resize(total);
-  tbb::parallel_for(std::size_t{0}, leaves_.size(), [&](std::size_t l) {
-    std::copy(found_of[l].begin(), found_of[l].end(),
-              neighbours_.begin() + leaves_[l].neighbours_begin);
-    std::vector<LeafNeighbour>().swap(found_of[l]);  // freed here, in parallel
-  });
-
-  // The task cells each task cell reads: those of its leaves' neighbours (a task cell's
-  // leaves are contiguous), sorted and unique; each cell's list on its own (in parallel),
-  // then concatenated in cell order.
-  std::vector<std::vector<std::int32_t>> read_of(task_cells_.size());
-  tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
-    const TaskCell& tc = task_cells_[c];
-    std::vector<std::int32_t>& cells_read = read_of[c];
-    for (std::int32_t l = tc.leaf_begin; l < tc.leaf_end; ++l)
-      for (const LeafNeighbour& nb : leaf_neighbours(leaves_[l]))
-        cells_read.push_back(leaves_[nb.leaf].task_cell);
-    std::sort(cells_read.begin(), cells_read.end());
-    cells_read.erase(std::unique(cells_read.begin(), cells_read.end()), cells_read.end());
-  });
+  std::vector<std::size_t> offset(task_cells_.size());
   task_neighbours_.clear();
   for (std::size_t c = 0; c < task_cells_.size(); ++c) {
     TaskCell& tc = task_cells_[c];
+    offset[c] = total;
+    for (std::int32_t l = tc.leaf_begin; l < tc.leaf_end; ++l) {
+      Leaf& leaf = leaves_[l];
+      leaf.neighbours_begin = static_cast<std::int32_t>(total);
+      total += static_cast<std::size_t>(lists_of[c].count[l - tc.leaf_begin]);
+      leaf.neighbours_end = static_cast<std::int32_t>(total);
+    }
     tc.neighbours_begin = static_cast<std::int32_t>(task_neighbours_.size());
-    task_neighbours_.insert(task_neighbours_.end(), read_of[c].begin(), read_of[c].end());
+    task_neighbours_.insert(task_neighbours_.end(), lists_of[c].cells_read.begin(),
+                            lists_of[c].cells_read.end());
     tc.neighbours_end = static_cast<std::int32_t>(task_neighbours_.size());
   }
+  neighbours_.resize(total);
+  tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
+    std::copy(lists_of[c].found.begin(), lists_of[c].found.end(),
+              neighbours_.begin() + static_cast<std::ptrdiff_t>(offset[c]));
+    std::vector<LeafNeighbour>().swap(lists_of[c].found);  // freed here, in parallel
+  });
 }
 
-void CellTree::collect_neighbours(std::int32_t leaf_index, std::int32_t node_index,
+void CellTree::collect_neighbours(const TreeNode& target, std::int32_t node_index,
                                   const std::array<double, 3>& shift,
                                   std::vector<LeafNeighbour>& out) const {
   const TreeNode& node = nodes_[node_index];
   if (node.begin == node.end) return;
-  const Leaf& leaf = leaves_[leaf_index];
-  const double d = box_distance(nodes_[leaf.node].box, node.box, shift);
-  if (d > std::max(leaf.radius, node.max_radius) + leaf.drift_allowed + node.max_drift) return;
+  const double d = box_distance(target.box, node.box, shift);
+  if (d > std::max(target.max_radius, node.max_radius) + target.max_drift + node.max_drift) return;
   if (node.first_child < 0) {
     out.push_back({node.leaf, shift});
     return;
   }
   for (int c = 0; c < node.child_count; ++c)
-    collect_neighbours(leaf_index, node.first_child + c, shift, out);
+    collect_neighbours(target, node.first_child + c, shift, out);
 }
 
 }  // namespace kestrel

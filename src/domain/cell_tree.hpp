@@ -106,7 +106,8 @@ class CellTree {
  private:
   void split(std::int32_t node, std::span<const double> x, std::span<const double> y,
              std::span<const double> z, std::vector<std::size_t>& order, bool in_task_cell);
-  void collect_neighbours(std::int32_t leaf, std::int32_t node,
+  // The leaves below `node` (shifted) within max(radius) + drifts of `target`'s box.
+  void collect_neighbours(const TreeNode& target, std::int32_t node,
                           const std::array<double, 3>& shift,
                           std::vector<LeafNeighbour>& out) const;
 

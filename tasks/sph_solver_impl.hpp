@@ -741,9 +741,10 @@ class SphSolverImpl final : public HydroSolver {
     state.ti_drift = now_;
   }
 
-  // The density sums of particle i (with the SPHENIX Laplacian of u `with_switches`).
+  // The density sums of particle i (with the SPHENIX Laplacian of u `with_switches`) over the
+  // collected candidates (for a reach of at least i's support).
   template <bool with_switches>
-  auto density_sum(const Leaf& leaf, std::size_t i) const {
+  auto density_sum(std::size_t i, const NeighbourCandidates& candidates) const {
     const double h = gas_.h[i];
     const auto scale = KernelScale<K>::from_h(h);
     const double H = K::gamma * h;
@@ -756,31 +757,35 @@ class SphSolverImpl final : public HydroSolver {
     if constexpr (with_switches) {
       const double* u = fields_.u_pred.data();
       const double ui = u[i];
-      return gather_particle<SphenixDensityIncrement>(
-          tree_, leaf, i, positions(), Reach{H2}, LeafExtents{leaf_box_.data()},
-          [&](std::size_t, std::size_t j, const PairSeparation& s) {
+      return gather_candidates<SphenixDensityIncrement>(
+          candidates, i, H2, [&](std::size_t, std::size_t j, const PairSeparation& s) {
             return sphenix_density_pair<K>(
                 s, scale, H2, m[j], RelativeVelocity{vxi - vx[j], vyi - vy[j], vzi - vz[j]},
                 ui - u[j]);
           });
     } else {
-      return gather_particle<DensityIncrement>(
-          tree_, leaf, i, positions(), Reach{H2}, LeafExtents{leaf_box_.data()},
-          [&](std::size_t, std::size_t j, const PairSeparation& s) {
+      return gather_candidates<DensityIncrement>(
+          candidates, i, H2, [&](std::size_t, std::size_t j, const PairSeparation& s) {
             return density_pair<K>(s, scale, H2, m[j],
                                    RelativeVelocity{vxi - vx[j], vyi - vy[j], vzi - vz[j]});
           });
     }
   }
 
-  // Runs particle i's density loop and stores its sums.
-  void compute_particle_density(std::size_t c, const Leaf& leaf, std::size_t i) {
+  // Runs particle i's density loop and stores its sums. The candidates are collected for a
+  // support 10 % larger than i's, so that the Newton steps on h that follow (most of them
+  // smaller than that) sum over them again instead of over the leaf's neighbour list.
+  void compute_particle_density(std::size_t c, const Leaf& leaf, std::size_t i,
+                                NeighbourCandidates& candidates) {
+    const double H = K::gamma * gas_.h[i];
+    if (H * H > candidates.reach_squared)
+      collect_candidates(tree_, leaf, i, positions(), 1.21 * H * H, leaf_box_.data(), candidates);
     if (sphenix_) {
-      const SphenixDensityIncrement d = density_sum<true>(leaf, i);
+      const SphenixDensityIncrement d = density_sum<true>(i, candidates);
       fields_.laplace_u[i] = d.laplace_sum;  // raw sum until the ghost finishes it
       store_density(c, i, d.density);
     } else {
-      store_density(c, i, density_sum<false>(leaf, i));
+      store_density(c, i, density_sum<false>(i, candidates));
     }
   }
 
@@ -793,68 +798,68 @@ class SphSolverImpl final : public HydroSolver {
     fields_.neighbours[i] = static_cast<std::int32_t>(d.count);
   }
 
+  // The density loop of the cell's active particles, each iterated to its h: Newton-Raphson
+  // on ln h, re-running the density loop until the step is below SPH:h_tolerance.
   void compute_density(std::size_t c) {
     const TaskCell& cell = tree_.task_cells()[c];
     const auto leaves = tree_.leaves();
+    thread_local NeighbourCandidates candidates;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
-      for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii)
-        if (is_active(static_cast<std::size_t>(ii)))
-          compute_particle_density(c, leaf, static_cast<std::size_t>(ii));
-    }
-  }
-
-  // The ghost: Newton-Raphson on h for every particle of the cell, re-running the density only
-  // for the particles not yet converged; then Omega, div v, curl v, P, c and the switch.
-  void finish_density(std::size_t c) {
-    const TaskCell& cell = tree_.task_cells()[c];
-    const auto leaves = tree_.leaves();
-    CellReport& report = reports_[c];
-    const SphParameters& sp = settings_.sph;
-    for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
-      const Leaf& leaf = leaves[l];
-      const double cap = leaf.radius / K::gamma;
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         if (!is_active(i)) continue;
-        if (settings_.iterate_h) {
-          bool converged = false;
-          for (int it = 0; it < sp.max_ghost_iterations; ++it) {
-            const double h = gas_.h[i];
-            double h_new = newton_smoothing_length(h, fields_.rho[i], fields_.drho_dh[i],
-                                                   gas_.mass[i], sp.resolution_eta, nu);
-            if (h_new >= sp.h_max) {
-              h_new = sp.h_max;
-              if (h >= sp.h_max) {
-                report.warnings.push_back(describe(i, c) + ": h reached SPH:h_max = " +
-                                          std::to_string(sp.h_max));
-                converged = true;
-                break;
-              }
-            }
-            if (h_new > cap) {
-              h_new = cap;
-              if (h >= cap) {  // the tree was planned for smaller h: rebuild next step
-                report.tree_limited = true;
-                converged = true;
-                break;
-              }
-            }
-            if (std::abs(h_new - h) < sp.h_tolerance * h) {
-              converged = true;
-              break;
-            }
-            gas_.h[i] = h_new;
-            compute_particle_density(c, leaf, i);
-          }
-          if (!converged)
-            report.warnings.push_back(describe(i, c) + ": h did not converge in " +
-                                      std::to_string(sp.max_ghost_iterations) +
-                                      " iterations (SPH:max_ghost_iterations); carrying on "
-                                      "with h = " +
-                                      std::to_string(gas_.h[i]));
+        candidates.reach_squared = -1.0;  // none collected for i yet
+        compute_particle_density(c, leaf, i, candidates);
+        if (settings_.iterate_h) iterate_smoothing_length(c, leaf, i, candidates);
+      }
+    }
+  }
+
+  void iterate_smoothing_length(std::size_t c, const Leaf& leaf, std::size_t i,
+                                NeighbourCandidates& candidates) {
+    CellReport& report = reports_[c];
+    const SphParameters& sp = settings_.sph;
+    const double cap = leaf.radius / K::gamma;
+    for (int it = 0; it < sp.max_ghost_iterations; ++it) {
+      const double h = gas_.h[i];
+      double h_new = newton_smoothing_length(h, fields_.rho[i], fields_.drho_dh[i],
+                                             gas_.mass[i], sp.resolution_eta, nu);
+      if (h_new >= sp.h_max) {
+        h_new = sp.h_max;
+        if (h >= sp.h_max) {
+          report.warnings.push_back(describe(i, c) + ": h reached SPH:h_max = " +
+                                    std::to_string(sp.h_max));
+          return;
         }
-        finish_particle(i, c);
+      }
+      if (h_new > cap) {
+        h_new = cap;
+        if (h >= cap) {  // the tree was planned for smaller h: rebuild next step
+          report.tree_limited = true;
+          return;
+        }
+      }
+      if (std::abs(h_new - h) < sp.h_tolerance * h) return;
+      gas_.h[i] = h_new;
+      compute_particle_density(c, leaf, i, candidates);
+    }
+    report.warnings.push_back(describe(i, c) + ": h did not converge in " +
+                              std::to_string(sp.max_ghost_iterations) +
+                              " iterations (SPH:max_ghost_iterations); carrying on with h = " +
+                              std::to_string(gas_.h[i]));
+  }
+
+  // The ghost: Omega, div v, curl v, P, c and the switches of the cell's active particles from
+  // their converged density sums; the leaves' reaches for the force loops.
+  void finish_density(std::size_t c) {
+    const TaskCell& cell = tree_.task_cells()[c];
+    const auto leaves = tree_.leaves();
+    for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
+      const Leaf& leaf = leaves[l];
+      for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        if (is_active(i)) finish_particle(i, c);
       }
       update_leaf_reach(static_cast<std::size_t>(l));
     }

@@ -12,6 +12,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include <vector>
 
 #include "domain/box.hpp"
@@ -41,6 +44,74 @@ struct LeafExtents {
   const std::uint8_t* visit = nullptr;  // per leaf, if given: only leaves marked non-zero
 };
 
+// The particles j of [begin, end) within reach of the point (sx, sy, sz) (i's position
+// relative to the leaf's periodic image): r2 < max(reach_squared_i, reach_squared_of[j]), or
+// r2 < reach_squared_i when reach_squared_of is null. Appends their indices and separations
+// at n of the five arrays, in index order, and returns the new n; it may write up to
+// filter_slack entries past the last one kept. With AVX-512 (the -march=native build on this
+// machine) eight candidates at a time, compressed into place in registers; otherwise one at a
+// time, written unconditionally and kept by advancing n (no unpredictable branch). Both keep
+// the same particles in the same order; r2 may differ in the last bit, since the compiler may
+// contract the scalar sum of squares into FMAs (C++ allows it) and the vector one is
+// written out (the 64^3 Sedov blast: the same interaction counts in every step, L1 norms
+// equal to 13 digits). Each build is deterministic either way. The filter was a quarter of
+// that run's time (docs/performance.md, "Individual time steps").
+inline constexpr std::size_t filter_slack = 8;
+
+inline std::size_t filter_within_reach(double sx, double sy, double sz, PositionView pos,
+                                       std::int32_t begin, std::int32_t end,
+                                       double reach_squared_i, const double* reach_squared_of,
+                                       std::uint32_t* index, double* dx, double* dy, double* dz,
+                                       double* r2, std::size_t n) {
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+  const __m512d vx = _mm512_set1_pd(sx), vy = _mm512_set1_pd(sy), vz = _mm512_set1_pd(sz);
+  const __m512d reach_i = _mm512_set1_pd(reach_squared_i);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (std::int32_t j0 = begin; j0 < end; j0 += 8) {
+    const int count = std::min(8, end - j0);
+    const __mmask8 valid = static_cast<__mmask8>(count == 8 ? 0xFF : (1u << count) - 1u);
+    const __m512d ddx = _mm512_sub_pd(vx, _mm512_maskz_loadu_pd(valid, pos.x + j0));
+    const __m512d ddy = _mm512_sub_pd(vy, _mm512_maskz_loadu_pd(valid, pos.y + j0));
+    const __m512d ddz = _mm512_sub_pd(vz, _mm512_maskz_loadu_pd(valid, pos.z + j0));
+    // (dx dx + dy dy) + dz dz, without FMA contraction.
+    const __m512d rr = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(ddx, ddx), _mm512_mul_pd(ddy, ddy)),
+                                     _mm512_mul_pd(ddz, ddz));
+    // std::max(a, b): b where a < b, else a.
+    __m512d limit = reach_i;
+    if (reach_squared_of) {
+      const __m512d other = _mm512_maskz_loadu_pd(valid, reach_squared_of + j0);
+      limit = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(reach_i, other, _CMP_LT_OQ), reach_i, other);
+    }
+    const __mmask8 keep = _mm512_mask_cmp_pd_mask(valid, rr, limit, _CMP_LT_OQ);
+    // Compressed in registers and stored whole (a compressing store to memory is slow on AMD
+    // Zen 4), hence filter_slack.
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(index + n),
+                        _mm256_maskz_compress_epi32(
+                            keep, _mm256_add_epi32(_mm256_set1_epi32(j0), lane)));
+    _mm512_storeu_pd(dx + n, _mm512_maskz_compress_pd(keep, ddx));
+    _mm512_storeu_pd(dy + n, _mm512_maskz_compress_pd(keep, ddy));
+    _mm512_storeu_pd(dz + n, _mm512_maskz_compress_pd(keep, ddz));
+    _mm512_storeu_pd(r2 + n, _mm512_maskz_compress_pd(keep, rr));
+    n += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(keep)));
+  }
+#else
+  for (std::int32_t jj = begin; jj < end; ++jj) {
+    const std::size_t j = static_cast<std::size_t>(jj);
+    const double ddx = sx - pos.x[j], ddy = sy - pos.y[j], ddz = sz - pos.z[j];
+    const double rr = ddx * ddx + ddy * ddy + ddz * ddz;
+    const double limit =
+        reach_squared_of ? std::max(reach_squared_i, reach_squared_of[j]) : reach_squared_i;
+    index[n] = static_cast<std::uint32_t>(j);
+    dx[n] = ddx;
+    dy[n] = ddy;
+    dz[n] = ddz;
+    r2[n] = rr;
+    n += rr < limit ? 1 : 0;
+  }
+#endif
+  return n;
+}
+
 // Sums pair(i, j, separation) over neighbours j handed to it one by one, in a fixed order:
 // neighbour k goes to partial sum k % lanes of each field, and the partial sums are combined
 // in lane order at the end (so results are reproducible and independent of the threads),
@@ -63,12 +134,34 @@ class LaneSums {
     dz_[n_] = dz;
     r2_[n_] = r2;
     n_ += keep ? 1 : 0;
-    if (n_ == capacity) flush(i, pair);
+    if (n_ == capacity) flush_vectors(i, pair);
+  }
+
+  // add() for the particles of [begin, end) within reach (filter_within_reach), a vector's
+  // worth at a time.
+  template <class Pair>
+  void add_within_reach(std::size_t i, double sx, double sy, double sz, PositionView pos,
+                        std::int32_t begin, std::int32_t end, double reach_squared_i,
+                        const double* reach_squared_of, Pair& pair) {
+    for (std::int32_t j0 = begin; j0 < end; j0 += lanes) {
+      if (n_ > capacity - lanes) flush_vectors(i, pair);
+      n_ = static_cast<int>(filter_within_reach(
+          sx, sy, sz, pos, j0, std::min(j0 + lanes, end), reach_squared_i, reach_squared_of,
+          index_, dx_, dy_, dz_, r2_, static_cast<std::size_t>(n_)));
+    }
   }
 
   template <class Pair>
   Sum total(std::size_t i, Pair& pair) {
-    flush(i, pair);
+    // Pad to whole vectors with i itself far away: such a pair adds exactly zero.
+    const int padded = (n_ + lanes - 1) / lanes * lanes;
+    for (int k = n_; k < padded; ++k) {
+      index_[k] = static_cast<std::uint32_t>(i);
+      dx_[k] = dy_[k] = dz_[k] = 0.0;
+      r2_[k] = std::numeric_limits<double>::max();
+    }
+    n_ = padded;
+    flush_vectors(i, pair);
     std::array<double, fields> total{};
     for (int f = 0; f < fields; ++f)
       for (int l = 0; l < lanes; ++l)
@@ -81,16 +174,12 @@ class LaneSums {
   static constexpr int fields = static_cast<int>(sizeof(Sum) / sizeof(double));
   static_assert(sizeof(Sum) == fields * sizeof(double) && Sum::maximum_fields.size() == fields);
 
+  // Runs the pairs of the buffer's whole vectors and moves the rest (fewer than `lanes`) to
+  // its front: neighbour k of the whole sum always goes to lane k % lanes.
   template <class Pair>
-  void flush(std::size_t i, Pair& pair) {
-    // Pad to whole vectors with i itself far away: such a pair adds exactly zero.
-    const int padded = (n_ + lanes - 1) / lanes * lanes;
-    for (int k = n_; k < padded; ++k) {
-      index_[k] = static_cast<std::uint32_t>(i);
-      dx_[k] = dy_[k] = dz_[k] = 0.0;
-      r2_[k] = std::numeric_limits<double>::max();
-    }
-    for (int k0 = 0; k0 < padded; k0 += lanes)
+  void flush_vectors(std::size_t i, Pair& pair) {
+    const int whole = n_ / lanes * lanes;
+    for (int k0 = 0; k0 < whole; k0 += lanes)
       for (int l = 0; l < lanes; ++l) {
         const int k = k0 + l;
         const auto d = std::bit_cast<std::array<double, fields>>(
@@ -100,12 +189,19 @@ class LaneSums {
           partial_[f][l] = Sum::maximum_fields[f] ? std::max(partial_[f][l], d[f])
                                                   : partial_[f][l] + d[f];
       }
-    n_ = 0;
+    for (int k = whole; k < n_; ++k) {
+      index_[k - whole] = index_[k];
+      dx_[k - whole] = dx_[k];
+      dy_[k - whole] = dy_[k];
+      dz_[k - whole] = dz_[k];
+      r2_[k - whole] = r2_[k];
+    }
+    n_ -= whole;
   }
 
-  alignas(64) std::uint32_t index_[capacity + lanes];
-  alignas(64) double dx_[capacity + lanes], dy_[capacity + lanes], dz_[capacity + lanes],
-      r2_[capacity + lanes];
+  static constexpr int room = capacity + lanes + static_cast<int>(filter_slack);
+  alignas(64) std::uint32_t index_[room];
+  alignas(64) double dx_[room], dy_[room], dz_[room], r2_[room];
   alignas(64) double partial_[fields][lanes] = {};
   int n_ = 0;
 };
@@ -131,14 +227,8 @@ inline Sum gather_particle(const CellTree& tree, const Leaf& leaf, std::size_t i
             : reach.squared_i;
     if (point_box_distance_squared(sx, sy, sz, extents.box[nb.leaf]) >= leaf_limit) continue;
     const Leaf& other = leaves[nb.leaf];
-    for (std::int32_t jj = other.begin; jj < other.end; ++jj) {
-      const std::size_t j = static_cast<std::size_t>(jj);
-      const double dx = sx - pos.x[j], dy = sy - pos.y[j], dz = sz - pos.z[j];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const double limit =
-          reach.squared_of ? std::max(reach.squared_i, reach.squared_of[j]) : reach.squared_i;
-      sums.add(i, static_cast<std::uint32_t>(j), dx, dy, dz, r2, r2 < limit, pair);
-    }
+    sums.add_within_reach(i, sx, sy, sz, pos, other.begin, other.end, reach.squared_i,
+                          reach.squared_of, pair);
   }
   return sums.total(i, pair);
 }
@@ -165,7 +255,8 @@ inline void collect_candidates(const CellTree& tree, const Leaf& leaf, std::size
     const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
     if (point_box_distance_squared(sx, sy, sz, boxes[nb.leaf]) >= reach_squared) continue;
     const Leaf& other = leaves[nb.leaf];
-    const std::size_t room = out.size + static_cast<std::size_t>(other.end - other.begin);
+    const std::size_t room =
+        out.size + static_cast<std::size_t>(other.end - other.begin) + filter_slack;
     if (out.index.size() < room) {
       const std::size_t grown = std::max(room, 2 * out.index.size());
       out.index.resize(grown);
@@ -174,22 +265,9 @@ inline void collect_candidates(const CellTree& tree, const Leaf& leaf, std::size
       out.dz.resize(grown);
       out.r2.resize(grown);
     }
-    std::uint32_t* index = out.index.data();
-    double *bdx = out.dx.data(), *bdy = out.dy.data(), *bdz = out.dz.data(),
-           *br2 = out.r2.data();
-    std::size_t n = out.size;
-    for (std::int32_t jj = other.begin; jj < other.end; ++jj) {
-      const std::size_t j = static_cast<std::size_t>(jj);
-      const double dx = sx - pos.x[j], dy = sy - pos.y[j], dz = sz - pos.z[j];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      index[n] = static_cast<std::uint32_t>(j);
-      bdx[n] = dx;
-      bdy[n] = dy;
-      bdz[n] = dz;
-      br2[n] = r2;
-      n += r2 < reach_squared ? 1 : 0;
-    }
-    out.size = n;
+    out.size = filter_within_reach(sx, sy, sz, pos, other.begin, other.end, reach_squared,
+                                   nullptr, out.index.data(), out.dx.data(), out.dy.data(),
+                                   out.dz.data(), out.r2.data(), out.size);
   }
 }
 

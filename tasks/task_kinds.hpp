@@ -19,12 +19,12 @@ struct DriftParticles {
 struct ComputeDensity {
   static constexpr std::string_view name = "compute_density";
   static constexpr std::string_view reads = "positions, masses, predicted velocities of neighbours";
-  static constexpr std::string_view writes = "density sums of its active particles";
+  static constexpr std::string_view writes = "h (iterated) and density sums of its active particles";
 };
 struct FinishDensity {  // the ghost
   static constexpr std::string_view name = "finish_density";
-  static constexpr std::string_view reads = "positions, masses, predicted velocities of neighbours";
-  static constexpr std::string_view writes = "h, density, pressure, sound speed of its active particles";
+  static constexpr std::string_view reads = "density sums of its active particles";
+  static constexpr std::string_view writes = "Omega, pressure, sound speed, switches of its active particles";
 };
 struct ComputeForce {
   static constexpr std::string_view name = "compute_force";

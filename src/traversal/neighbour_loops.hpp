@@ -74,8 +74,8 @@ inline std::size_t filter_within_reach(double sx, double sy, double sz, Position
     const __m512d ddy = _mm512_sub_pd(vy, _mm512_maskz_loadu_pd(valid, pos.y + j0));
     const __m512d ddz = _mm512_sub_pd(vz, _mm512_maskz_loadu_pd(valid, pos.z + j0));
     // (dx dx + dy dy) + dz dz, without FMA contraction.
-    const __m512d rr = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(ddx, ddx), _mm512_mul_pd(ddy, ddy)),
-                                     _mm512_mul_pd(ddz, ddz));
+    const __m512d rr = _mm512_add_pd(
+        _mm512_add_pd(_mm512_mul_pd(ddx, ddx), _mm512_mul_pd(ddy, ddy)), _mm512_mul_pd(ddz, ddz));
     // std::max(a, b): b where a < b, else a.
     __m512d limit = reach_i;
     if (reach_squared_of) {

@@ -421,10 +421,12 @@ class SphSolverImpl final : public HydroSolver {
         if (nu > 1) gas_.y[i] = box.wrap(gas_.y[i], 1);
         if (nu > 2) gas_.z[i] = box.wrap(gas_.z[i], 2);
       }
-    std::vector<double> radius(n);
+    std::vector<double>& radius = rebuild_radius_;
+    radius.resize(n);
     for (std::size_t i = 0; i < n; ++i) radius[i] = K::gamma * gas_.h[i];
-    std::vector<std::size_t> order;
-    tree_ = CellTree::build(box, gas_.x, gas_.y, gas_.z, radius, settings_.tree, order);
+    std::vector<std::size_t>& order = rebuild_order_;
+    tree_ = CellTree::build(box, gas_.x, gas_.y, gas_.z, radius, settings_.tree, order,
+                            std::move(tree_));
     permute_in_parallel(gas_, order, permute_scratch_);
     permute_in_parallel(fields_, order, permute_scratch_);
     if (!changed_trajectories_.empty()) {  // to the new order
@@ -1179,7 +1181,11 @@ class SphSolverImpl final : public HydroSolver {
   std::vector<CellTasks> ids_;
   std::vector<CellReport> reports_;
   std::vector<CellState> cell_state_;
-  PermuteScratch permute_scratch_;  // the rebuild's reordering of the particle arrays
+  // The rebuild's storage, kept for the next one (fresh arrays of every particle cost more to
+  // touch than to fill at 2 M particles): the reordering, the radii, the order.
+  PermuteScratch permute_scratch_;
+  std::vector<double> rebuild_radius_;
+  std::vector<std::size_t> rebuild_order_;
   std::vector<std::uint8_t> cell_active_, cell_needed_, leaf_active_;
   std::vector<int> leaf_min_new_bin_;  // written by the time-step task of the leaf's cell
   std::vector<std::int32_t> active_cells_, needed_cells_;

@@ -329,48 +329,59 @@ TEST(CellTree, LeafNeighbourListsEqualBruteForce) {
       params.leaf_size = 12;
       params.max_top_level_cells = 6;
       std::vector<std::size_t> order;
-      CellTree tree = CellTree::build(box, x, y, z, r, params, order);
-      auto reorder = [&](std::vector<double>& a) {
-        const std::vector<double> old = a;
-        for (std::size_t i = 0; i < n; ++i) a[i] = old[order[i]];
-      };
-      reorder(x), reorder(y), reorder(z), reorder(r);
-      tree.finish(x, y, z, r);
-      const auto leaves = tree.leaves();
-      const auto nodes = tree.nodes();
-      ASSERT_GT(tree.task_cells().size(), 10u);
-      for (const Leaf& leaf : leaves) {  // every leaf in its task cell's range
-        const TaskCell& tc = tree.task_cells()[leaf.task_cell];
-        const auto l = static_cast<std::int32_t>(&leaf - leaves.data());
-        EXPECT_TRUE(l >= tc.leaf_begin && l < tc.leaf_end);
-      }
-      std::size_t total = 0;
-      for (const Leaf& a : leaves) {
-        std::vector<LeafNeighbour> expected;
-        const int images = periodic ? 1 : 0;
-        for (int sx = -images; sx <= images; ++sx)
-          for (int sy = -images; sy <= images; ++sy)
-            for (int sz = dim == 3 ? -images : 0; sz <= (dim == 3 ? images : 0); ++sz) {
-              const std::array<double, 3> shift{sx * box.size[0], sy * box.size[1],
-                                                sz * box.size[2]};
-              for (std::size_t b = 0; b < leaves.size(); ++b)
-                if (box_distance(nodes[a.node].box, nodes[leaves[b].node].box, shift) <=
-                    std::max(a.radius, leaves[b].radius) + a.drift_allowed +
-                        leaves[b].drift_allowed)
-                  expected.push_back({static_cast<std::int32_t>(b), shift});
-            }
-        std::sort(expected.begin(), expected.end(), [](const auto& p, const auto& q) {
-          return p.shift != q.shift ? p.shift < q.shift : p.leaf < q.leaf;
-        });
-        const auto found = tree.leaf_neighbours(a);
-        ASSERT_EQ(found.size(), expected.size()) << "dim " << dim << " periodic " << periodic;
-        for (std::size_t k = 0; k < found.size(); ++k) {
-          EXPECT_EQ(found[k].leaf, expected[k].leaf);
-          EXPECT_EQ(found[k].shift, expected[k].shift);
+      CellTree tree;
+      // Twice: a fresh tree, then one built in the storage of the first (CellTree::build's
+      // `recycled`) after the particles moved and their radii changed.
+      for (int pass = 0; pass < 2; ++pass) {
+        if (pass == 1)
+          for (std::size_t i = 100; i < n; ++i) {
+            x[i] = std::fmod(x[i] + 0.05 * unit(rng), box.size[0]);
+            y[i] = std::fmod(y[i] + 0.05 * unit(rng), box.size[1]);
+            r[i] *= 0.5 + unit(rng);
+          }
+        tree = CellTree::build(box, x, y, z, r, params, order, std::move(tree));
+        auto reorder = [&](std::vector<double>& a) {
+          const std::vector<double> old = a;
+          for (std::size_t i = 0; i < n; ++i) a[i] = old[order[i]];
+        };
+        reorder(x), reorder(y), reorder(z), reorder(r);
+        tree.finish(x, y, z, r);
+        const auto leaves = tree.leaves();
+        const auto nodes = tree.nodes();
+        ASSERT_GT(tree.task_cells().size(), 10u);
+        for (const Leaf& leaf : leaves) {  // every leaf in its task cell's range
+          const TaskCell& tc = tree.task_cells()[leaf.task_cell];
+          const auto l = static_cast<std::int32_t>(&leaf - leaves.data());
+          EXPECT_TRUE(l >= tc.leaf_begin && l < tc.leaf_end);
         }
-        total += found.size();
+        std::size_t total = 0;
+        for (const Leaf& a : leaves) {
+          std::vector<LeafNeighbour> expected;
+          const int images = periodic ? 1 : 0;
+          for (int sx = -images; sx <= images; ++sx)
+            for (int sy = -images; sy <= images; ++sy)
+              for (int sz = dim == 3 ? -images : 0; sz <= (dim == 3 ? images : 0); ++sz) {
+                const std::array<double, 3> shift{sx * box.size[0], sy * box.size[1],
+                                                  sz * box.size[2]};
+                for (std::size_t b = 0; b < leaves.size(); ++b)
+                  if (box_distance(nodes[a.node].box, nodes[leaves[b].node].box, shift) <=
+                      std::max(a.radius, leaves[b].radius) + a.drift_allowed +
+                          leaves[b].drift_allowed)
+                    expected.push_back({static_cast<std::int32_t>(b), shift});
+              }
+          std::sort(expected.begin(), expected.end(), [](const auto& p, const auto& q) {
+            return p.shift != q.shift ? p.shift < q.shift : p.leaf < q.leaf;
+          });
+          const auto found = tree.leaf_neighbours(a);
+          ASSERT_EQ(found.size(), expected.size()) << "dim " << dim << " periodic " << periodic;
+          for (std::size_t k = 0; k < found.size(); ++k) {
+            EXPECT_EQ(found[k].leaf, expected[k].leaf);
+            EXPECT_EQ(found[k].shift, expected[k].shift);
+          }
+          total += found.size();
+        }
+        EXPECT_GT(total, 10 * leaves.size());  // the lists are not trivially short
       }
-      EXPECT_GT(total, 10 * leaves.size());  // the lists are not trivially short
     }
 }
 

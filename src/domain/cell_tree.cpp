@@ -26,8 +26,13 @@ double box_distance(const BoundingBox& a, const BoundingBox& b,
 
 CellTree CellTree::build(const Box& box, std::span<const double> x, std::span<const double> y,
                          std::span<const double> z, std::span<const double> radius,
-                         const TreeParameters& params, std::vector<std::size_t>& order) {
-  CellTree t;
+                         const TreeParameters& params, std::vector<std::size_t>& order,
+                         CellTree&& recycled) {
+  CellTree t = std::move(recycled);
+  t.nodes_.clear();
+  t.leaves_.clear();
+  t.task_cells_.clear();
+  t.task_neighbours_.clear();
   t.box_ = box;
   t.params_ = params;
   double max_radius = 0.0;
@@ -37,7 +42,8 @@ CellTree CellTree::build(const Box& box, std::span<const double> x, std::span<co
   // Counting sort into the top-level cells.
   const std::size_t n = x.size();
   const int ncells = t.grid_.cell_count();
-  std::vector<std::int32_t> cell_of(n);
+  std::vector<std::int32_t>& cell_of = t.cell_of_;
+  cell_of.resize(n);
   std::vector<std::int32_t> start(ncells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     cell_of[i] = t.grid_.cell_index(x[i], y[i], z[i]);
@@ -212,16 +218,16 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
   // for each of its leaves those that pass against the leaf. One descent and one sort per task
   // cell instead of per leaf: 1.7x faster than that (docs/performance.md, "Individual time
   // steps"). The task cells it reads come from the same lists. Each task cell on its own (in
-  // parallel), then concatenated in cell order, which is leaf order.
-  struct CellLists {
-    std::vector<LeafNeighbour> found;  // its leaves' lists, one after the other
-    std::vector<std::int32_t> count;   // per leaf
-    std::vector<std::int32_t> cells_read;
-  };
-  std::vector<CellLists> lists_of(task_cells_.size());
+  // parallel, into lists kept from the last tree), then concatenated in cell order, which is
+  // leaf order.
+  std::vector<CellLists>& lists_of = lists_;
+  if (lists_of.size() < task_cells_.size()) lists_of.resize(task_cells_.size());
   tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
     const TaskCell& tc = task_cells_[c];
     CellLists& lists = lists_of[c];
+    lists.found.clear();
+    lists.count.clear();
+    lists.cells_read.clear();
     if (tc.leaf_begin == tc.leaf_end) return;
     const TreeNode& cell = nodes_[tc.node];
     std::vector<LeafNeighbour> candidates;
@@ -289,11 +295,12 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
                             lists_of[c].cells_read.end());
     tc.neighbours_end = static_cast<std::int32_t>(task_neighbours_.size());
   }
-  neighbours_.resize(total);
+  // Grown only, never value-initialised again (that alone took 220 ms of a 2 M-particle
+  // rebuild); entries past `total` are stale and no leaf's range reaches them.
+  if (neighbours_.size() < total) neighbours_.resize(total);
   tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
     std::copy(lists_of[c].found.begin(), lists_of[c].found.end(),
               neighbours_.begin() + static_cast<std::ptrdiff_t>(offset[c]));
-    std::vector<LeafNeighbour>().swap(lists_of[c].found);  // freed here, in parallel
   });
 }
 

@@ -77,9 +77,18 @@ class CellTree {
  public:
   // Sorts particles into the hierarchy. `order[i]` is the old index of the particle that goes
   // to position i: the caller permutes every particle array with it, then calls finish().
+  // `recycled`, a tree no longer needed, lends its storage (its arrays keep their capacity):
+  // at 2 M particles allocating and clearing ~100 MB of fresh neighbour lists cost more than
+  // building them (docs/performance.md, "Individual time steps").
   static CellTree build(const Box& box, std::span<const double> x, std::span<const double> y,
                         std::span<const double> z, std::span<const double> radius,
-                        const TreeParameters& params, std::vector<std::size_t>& order);
+                        const TreeParameters& params, std::vector<std::size_t>& order,
+                        CellTree&& recycled);
+  static CellTree build(const Box& box, std::span<const double> x, std::span<const double> y,
+                        std::span<const double> z, std::span<const double> radius,
+                        const TreeParameters& params, std::vector<std::size_t>& order) {
+    return build(box, x, y, z, radius, params, order, CellTree{});
+  }
 
   // With the particles in tree order: bounding boxes, radii and neighbour lists.
   void finish(std::span<const double> x, std::span<const double> y, std::span<const double> z,
@@ -120,6 +129,14 @@ class CellTree {
   std::vector<LeafNeighbour> neighbours_;
   std::vector<std::int32_t> task_neighbours_;
   std::vector<std::int32_t> leaf_of_particle_;
+  // finish()'s per-task-cell lists before they are concatenated, kept for the next tree.
+  struct CellLists {
+    std::vector<LeafNeighbour> found;  // its leaves' lists, one after the other
+    std::vector<std::int32_t> count;   // per leaf
+    std::vector<std::int32_t> cells_read;
+  };
+  std::vector<CellLists> lists_;
+  std::vector<std::int32_t> cell_of_;  // build()'s top-level cell of each particle
 };
 
 // Squared distance from a point to a box (0 inside).

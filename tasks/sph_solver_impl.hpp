@@ -1181,8 +1181,8 @@ class SphSolverImpl final : public HydroSolver {
   std::vector<CellTasks> ids_;
   std::vector<CellReport> reports_;
   std::vector<CellState> cell_state_;
-  // The rebuild's storage, kept for the next one (fresh arrays of every particle cost more to
-  // touch than to fill at 2 M particles): the reordering, the radii, the order.
+  // The rebuild's storage, kept for the next one (a fresh array of every particle costs its
+  // allocation and first touch at every rebuild): the reordering, the radii, the order.
   PermuteScratch permute_scratch_;
   std::vector<double> rebuild_radius_;
   std::vector<std::size_t> rebuild_order_;

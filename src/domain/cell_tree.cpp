@@ -220,11 +220,10 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
   // steps"). The task cells it reads come from the same lists. Each task cell on its own (in
   // parallel, into lists kept from the last tree), then concatenated in cell order, which is
   // leaf order.
-  std::vector<CellLists>& lists_of = lists_;
-  if (lists_of.size() < task_cells_.size()) lists_of.resize(task_cells_.size());
+  if (lists_.size() < task_cells_.size()) lists_.resize(task_cells_.size());
   tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
     const TaskCell& tc = task_cells_[c];
-    CellLists& lists = lists_of[c];
+    CellLists& lists = lists_[c];
     lists.found.clear();
     lists.count.clear();
     lists.cells_read.clear();
@@ -287,19 +286,19 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
     for (std::int32_t l = tc.leaf_begin; l < tc.leaf_end; ++l) {
       Leaf& leaf = leaves_[l];
       leaf.neighbours_begin = static_cast<std::int32_t>(total);
-      total += static_cast<std::size_t>(lists_of[c].count[l - tc.leaf_begin]);
+      total += static_cast<std::size_t>(lists_[c].count[l - tc.leaf_begin]);
       leaf.neighbours_end = static_cast<std::int32_t>(total);
     }
     tc.neighbours_begin = static_cast<std::int32_t>(task_neighbours_.size());
-    task_neighbours_.insert(task_neighbours_.end(), lists_of[c].cells_read.begin(),
-                            lists_of[c].cells_read.end());
+    task_neighbours_.insert(task_neighbours_.end(), lists_[c].cells_read.begin(),
+                            lists_[c].cells_read.end());
     tc.neighbours_end = static_cast<std::int32_t>(task_neighbours_.size());
   }
   // Grown only, never value-initialised again (that alone took 220 ms of a 2 M-particle
   // rebuild); entries past `total` are stale and no leaf's range reaches them.
   if (neighbours_.size() < total) neighbours_.resize(total);
   tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
-    std::copy(lists_of[c].found.begin(), lists_of[c].found.end(),
+    std::copy(lists_[c].found.begin(), lists_[c].found.end(),
               neighbours_.begin() + static_cast<std::ptrdiff_t>(offset[c]));
   });
 }

@@ -206,6 +206,29 @@ class LaneSums {
   int n_ = 0;
 };
 
+// The leaves of `leaf`'s neighbour list that particle i may reach: f(sx, sy, sz, other) for
+// each, (sx, sy, sz) being i's position relative to that leaf's periodic image. A leaf is
+// skipped when `visit` leaves it out, or when its current box is at least
+// max(reach_squared_i, the leaf's largest reach squared) away (symmetric interactions) or
+// reach_squared_i away (one-sided ones).
+template <class F>
+inline void for_each_leaf_in_reach(const CellTree& tree, const Leaf& leaf, std::size_t i,
+                                   PositionView pos, double reach_squared_i,
+                                   const LeafExtents& extents, F&& f) {
+  const double xi = pos.x[i], yi = pos.y[i], zi = pos.z[i];
+  const auto leaves = tree.leaves();
+  for (const LeafNeighbour& nb : tree.leaf_neighbours(leaf)) {
+    if (extents.visit && !extents.visit[nb.leaf]) continue;
+    const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
+    const double leaf_limit =
+        extents.max_reach_squared
+            ? std::max(reach_squared_i, extents.max_reach_squared[nb.leaf])
+            : reach_squared_i;
+    if (point_box_distance_squared(sx, sy, sz, extents.box[nb.leaf]) >= leaf_limit) continue;
+    f(sx, sy, sz, leaves[nb.leaf]);
+  }
+}
+
 // Sum over the neighbours of one particle i (in `leaf`) of pair(i, j, separation). Candidates
 // from the leaf's neighbour list are first filtered by distance into LaneSums' buffer, so the
 // (vectorised) pair function runs on neighbours only; the buffer is flushed in candidate order,
@@ -215,21 +238,11 @@ inline Sum gather_particle(const CellTree& tree, const Leaf& leaf, std::size_t i
                            PositionView pos, const Reach& reach, const LeafExtents& extents,
                            Pair&& pair) {
   LaneSums<Sum> sums;
-  const double xi = pos.x[i], yi = pos.y[i], zi = pos.z[i];
-  const auto leaves = tree.leaves();
-  for (const LeafNeighbour& nb : tree.leaf_neighbours(leaf)) {
-    // Positions of i relative to the shifted image of the neighbour leaf.
-    if (extents.visit && !extents.visit[nb.leaf]) continue;
-    const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
-    const double leaf_limit =
-        extents.max_reach_squared
-            ? std::max(reach.squared_i, extents.max_reach_squared[nb.leaf])
-            : reach.squared_i;
-    if (point_box_distance_squared(sx, sy, sz, extents.box[nb.leaf]) >= leaf_limit) continue;
-    const Leaf& other = leaves[nb.leaf];
-    sums.add_within_reach(i, sx, sy, sz, pos, other.begin, other.end, reach.squared_i,
-                          reach.squared_of, pair);
-  }
+  for_each_leaf_in_reach(tree, leaf, i, pos, reach.squared_i, extents,
+                         [&](double sx, double sy, double sz, const Leaf& other) {
+                           sums.add_within_reach(i, sx, sy, sz, pos, other.begin, other.end,
+                                                 reach.squared_i, reach.squared_of, pair);
+                         });
   return sums.total(i, pair);
 }
 
@@ -249,26 +262,23 @@ inline void collect_candidates(const CellTree& tree, const Leaf& leaf, std::size
                                NeighbourCandidates& out) {
   out.size = 0;
   out.reach_squared = reach_squared;
-  const double xi = pos.x[i], yi = pos.y[i], zi = pos.z[i];
-  const auto leaves = tree.leaves();
-  for (const LeafNeighbour& nb : tree.leaf_neighbours(leaf)) {
-    const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
-    if (point_box_distance_squared(sx, sy, sz, boxes[nb.leaf]) >= reach_squared) continue;
-    const Leaf& other = leaves[nb.leaf];
-    const std::size_t room =
-        out.size + static_cast<std::size_t>(other.end - other.begin) + filter_slack;
-    if (out.index.size() < room) {
-      const std::size_t grown = std::max(room, 2 * out.index.size());
-      out.index.resize(grown);
-      out.dx.resize(grown);
-      out.dy.resize(grown);
-      out.dz.resize(grown);
-      out.r2.resize(grown);
-    }
-    out.size = filter_within_reach(sx, sy, sz, pos, other.begin, other.end, reach_squared,
-                                   nullptr, out.index.data(), out.dx.data(), out.dy.data(),
-                                   out.dz.data(), out.r2.data(), out.size);
-  }
+  for_each_leaf_in_reach(
+      tree, leaf, i, pos, reach_squared, LeafExtents{boxes},
+      [&](double sx, double sy, double sz, const Leaf& other) {
+        const std::size_t room =
+            out.size + static_cast<std::size_t>(other.end - other.begin) + filter_slack;
+        if (out.index.size() < room) {
+          const std::size_t grown = std::max(room, 2 * out.index.size());
+          out.index.resize(grown);
+          out.dx.resize(grown);
+          out.dy.resize(grown);
+          out.dz.resize(grown);
+          out.r2.resize(grown);
+        }
+        out.size = filter_within_reach(sx, sy, sz, pos, other.begin, other.end, reach_squared,
+                                       nullptr, out.index.data(), out.dx.data(), out.dy.data(),
+                                       out.dz.data(), out.r2.data(), out.size);
+      });
 }
 
 // gather_particle for a one-sided reach (Reach{reach_squared}, reach_squared at most the

@@ -411,31 +411,41 @@ class SphSolverImpl final : public HydroSolver {
     }
   }
 
-  // Sorts the particles into a new tree; every particle must be drifted to now_.
+  // A new tree, or the same one with fresh lists (sort_due); every particle must be drifted
+  // to now_. Between sorts positions are not wrapped into a periodic box (outputs and the
+  // gravity solver wrap their copies).
   void rebuild() {
     const Box& box = settings_.box;
     const std::size_t n = gas_.size();
-    if (box.periodic)
-      for (std::size_t i = 0; i < n; ++i) {
-        gas_.x[i] = box.wrap(gas_.x[i], 0);
-        if (nu > 1) gas_.y[i] = box.wrap(gas_.y[i], 1);
-        if (nu > 2) gas_.z[i] = box.wrap(gas_.z[i], 2);
-      }
     std::vector<double>& radius = rebuild_radius_;
     radius.resize(n);
-    for (std::size_t i = 0; i < n; ++i) radius[i] = K::gamma * gas_.h[i];
-    std::vector<std::size_t>& order = rebuild_order_;
-    tree_ = CellTree::build(box, gas_.x, gas_.y, gas_.z, radius, settings_.tree, order,
-                            std::move(tree_));
-    permute_in_parallel(gas_, order, permute_scratch_);
-    permute_in_parallel(fields_, order, permute_scratch_);
-    if (!changed_trajectories_.empty()) {  // to the new order
-      std::vector<std::uint32_t> new_index(n);
-      for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
-      for (std::uint32_t& i : changed_trajectories_) i = new_index[i];
+    double max_radius = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      radius[i] = K::gamma * gas_.h[i];
+      max_radius = std::max(max_radius, radius[i]);
     }
-    for (std::size_t i = 0; i < n; ++i) radius[i] = K::gamma * gas_.h[i];
+    const bool sort = sort_due(max_radius);
+    if (sort) {
+      if (box.periodic)
+        for (std::size_t i = 0; i < n; ++i) {
+          gas_.x[i] = box.wrap(gas_.x[i], 0);
+          if (nu > 1) gas_.y[i] = box.wrap(gas_.y[i], 1);
+          if (nu > 2) gas_.z[i] = box.wrap(gas_.z[i], 2);
+        }
+      std::vector<std::size_t>& order = rebuild_order_;
+      tree_ = CellTree::build(box, gas_.x, gas_.y, gas_.z, radius, settings_.tree, order,
+                              std::move(tree_));
+      permute_in_parallel(gas_, order, permute_scratch_);
+      permute_in_parallel(fields_, order, permute_scratch_);
+      if (!changed_trajectories_.empty()) {  // to the new order
+        std::vector<std::uint32_t> new_index(n);
+        for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
+        for (std::uint32_t& i : changed_trajectories_) i = new_index[i];
+      }
+      for (std::size_t i = 0; i < n; ++i) radius[i] = K::gamma * gas_.h[i];
+    }
     tree_.finish(gas_.x, gas_.y, gas_.z, radius);
+    if (sort) entries_after_sort_ = tree_.neighbour_entries();
     std::fill(fields_.drift_since_rebuild.begin(), fields_.drift_since_rebuild.end(), 0.0);
     const std::size_t nl = tree_.leaves().size();
     leaf_box_.resize(nl);
@@ -466,6 +476,27 @@ class SphSolverImpl final : public HydroSolver {
     needed_cells_.clear();
     ids_.assign(nc, CellTasks{});
     ++rebuilds_;
+  }
+
+  // Whether a rebuild sorts the particles into a new tree, or keeps the tree (the same
+  // particles in the same leaves, the same top-level grid) and redoes only what the drift and
+  // the growth of h made stale: the boxes, radii and neighbour lists (CellTree::finish).
+  // Keeping it saves the sort and the reordering of every particle array (more than half of a
+  // rebuild at 64^3); its leaves loosen as particles move apart, which lengthens the lists and
+  // the neighbour loops' searches. So it sorts once the lists have grown by 10 % since the
+  // last sort (64^3 Sedov: 12 sorts in 82 rebuilds, 1.2 s less in 17-18 s; growths of 20 %
+  // and 30 % were 0.3-0.5 s slower, docs/performance.md), or when the grid a sort would
+  // choose for the current radii differs.
+  bool sort_due(double max_radius) const {
+    if (tree_.task_cells().empty()) return true;
+    constexpr double list_growth = 1.1;
+    if (static_cast<double>(tree_.neighbour_entries()) >
+        list_growth * static_cast<double>(entries_after_sort_))
+      return true;
+    const TopLevelGrid grid = TopLevelGrid::make(settings_.box,
+                                                 max_radius * settings_.tree.radius_margin,
+                                                 settings_.tree.max_top_level_cells);
+    return grid.cells_per_dim() != tree_.grid().cells_per_dim();
   }
 
   IntegerTime earliest_end(std::size_t c) const {
@@ -1200,6 +1231,7 @@ class SphSolverImpl final : public HydroSolver {
   int local_rank_ = 0;  // every cell is local until the MPI layer partitions them
   bool force_rebuild_ = false;
   std::int64_t rebuilds_ = 0;
+  std::size_t entries_after_sort_ = 0;  // the neighbour-list entries of the last sort's tree
   StepStatistics stats_;
   std::optional<std::filesystem::path> dump_prefix_;
 };

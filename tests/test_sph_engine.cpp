@@ -330,21 +330,47 @@ TEST(CellTree, LeafNeighbourListsEqualBruteForce) {
       params.max_top_level_cells = 6;
       std::vector<std::size_t> order;
       CellTree tree;
-      // Twice: a fresh tree, then one built in the storage of the first (CellTree::build's
-      // `recycled`) after the particles moved and their radii changed.
-      for (int pass = 0; pass < 2; ++pass) {
+      // Three times: a fresh tree; one built in the storage of the first (CellTree::build's
+      // `recycled`) after the particles moved and their radii changed; and that tree again,
+      // finished without a new sort after the particles moved on (the SPH solver's refresh),
+      // unwrapped and out of their top-level cells.
+      for (int pass = 0; pass < 3; ++pass) {
         if (pass == 1)
           for (std::size_t i = 100; i < n; ++i) {
             x[i] = std::fmod(x[i] + 0.05 * unit(rng), box.size[0]);
             y[i] = std::fmod(y[i] + 0.05 * unit(rng), box.size[1]);
             r[i] *= 0.5 + unit(rng);
           }
-        tree = CellTree::build(box, x, y, z, r, params, order, std::move(tree));
-        auto reorder = [&](std::vector<double>& a) {
-          const std::vector<double> old = a;
-          for (std::size_t i = 0; i < n; ++i) a[i] = old[order[i]];
-        };
-        reorder(x), reorder(y), reorder(z), reorder(r);
+        if (pass < 2) {
+          tree = CellTree::build(box, x, y, z, r, params, order, std::move(tree));
+          auto reorder = [&](std::vector<double>& a) {
+            const std::vector<double> old = a;
+            for (std::size_t i = 0; i < n; ++i) a[i] = old[order[i]];
+          };
+          reorder(x), reorder(y), reorder(z), reorder(r);
+        } else {
+          for (std::size_t i = 0; i < n; ++i) {
+            if (x[i] == 0.3 * (dim == 3) && y[i] == x[i]) continue;  // the clump stays
+            x[i] += 0.2 * (unit(rng) - 0.5);
+            y[i] += 0.2 * (unit(rng) - 0.5);
+            if (dim == 3) z[i] += 0.2 * (unit(rng) - 0.5);
+            // Equal radii: the search reaches no further than the pairs need, so a top-level
+            // cell whose particles moved out towards a leaf must still be searched.
+            r[i] = 0.03;
+          }
+          // Some particles are outside their top-level cell now (else this pass tests
+          // nothing new).
+          const auto& cells = tree.grid().cells_per_dim();
+          const auto& width = tree.grid().cell_size();
+          std::size_t outside = 0;
+          for (int c = 0; c < tree.grid().cell_count(); ++c) {
+            const TreeNode& root = tree.nodes()[c];
+            const int ix = c / (cells[1] * cells[2]);
+            for (std::int32_t i = root.begin; i < root.end; ++i)
+              outside += x[i] < ix * width[0] || x[i] > (ix + 1) * width[0];
+          }
+          EXPECT_GT(outside, 50u);
+        }
         tree.finish(x, y, z, r);
         const auto leaves = tree.leaves();
         const auto nodes = tree.nodes();

@@ -210,6 +210,21 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
   const auto& n = grid_.cells_per_dim();
   const auto& w = grid_.cell_size();
   const int dim = box_.dimension;
+  // finish() may run again on the same tree after the particles drifted (a refresh, without
+  // sorting them again): they may then lie outside their top-level cell, by at most
+  // `overhang`, which widens the range of top-level cells searched below. (Right after
+  // build() it is zero; an open box's outer faces do not count, that range is clamped.)
+  double overhang = 0.0;
+  for (int c = 0; c < grid_.cell_count(); ++c) {
+    const TreeNode& root = nodes_[c];
+    if (root.begin == root.end) continue;
+    const std::array<int, 3> idx{c / (n[1] * n[2]), (c / n[2]) % n[1], c % n[2]};
+    for (int d = 0; d < dim; ++d) {
+      const double lo = idx[d] * w[d], hi = lo + w[d];
+      if (box_.periodic || idx[d] > 0) overhang = std::max(overhang, lo - root.box.lo[d]);
+      if (box_.periodic || idx[d] < n[d] - 1) overhang = std::max(overhang, root.box.hi[d] - hi);
+    }
+  }
   // Leaf b (shifted) is in leaf a's list when their boxes are within max(r_a, r_b) + drift_a +
   // drift_b. Each task cell first collects, from the top-level cells in its reach, the leaves
   // that pass that test against the whole cell (its box, largest radius and drift: a superset,
@@ -218,19 +233,20 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
   // for each of its leaves those that pass against the leaf. One descent and one sort per task
   // cell instead of per leaf: 1.7x faster than that (docs/performance.md, "Individual time
   // steps"). The task cells it reads come from the same lists. Each task cell on its own (in
-  // parallel, into lists kept from the last tree), then concatenated in cell order, which is
-  // leaf order.
+  // parallel, into lists kept from the last tree, where they stay: a leaf's range points into
+  // its task cell's list, so nothing is copied (a copy into one array cost 2.5 ms of a 64^3
+  // rebuild).
   if (lists_.size() < task_cells_.size()) lists_.resize(task_cells_.size());
   tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
     const TaskCell& tc = task_cells_[c];
     CellLists& lists = lists_[c];
     lists.found.clear();
-    lists.count.clear();
     lists.cells_read.clear();
     if (tc.leaf_begin == tc.leaf_end) return;
     const TreeNode& cell = nodes_[tc.node];
     std::vector<LeafNeighbour> candidates;
-    const double reach = std::max(cell.max_radius, global_radius) + cell.max_drift + global_drift;
+    const double reach =
+        std::max(cell.max_radius, global_radius) + cell.max_drift + global_drift + overhang;
     std::array<int, 3> first{0, 0, 0}, last{0, 0, 0};
     for (int d = 0; d < dim; ++d) {
       first[d] = static_cast<int>(std::floor((cell.box.lo[d] - reach) / w[d]));
@@ -259,48 +275,84 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
                 if (p.shift != q.shift) return p.shift < q.shift;
                 return p.leaf < q.leaf;
               });
+    // The test of each leaf against every candidate runs over the candidates' shifted boxes,
+    // radii and drift allowances copied into arrays, a loop the compiler vectorises (with the
+    // same arithmetic as box_distance, so the same lists); the candidates that pass are then
+    // copied in order.
+    const std::size_t k = candidates.size();
+    thread_local std::vector<double> arrays;
+    thread_local std::vector<std::uint8_t> keep_flags;
+    arrays.resize(8 * k);
+    keep_flags.resize(k);
+    double* const a = arrays.data();
+    for (std::size_t j = 0; j < k; ++j) {
+      const Leaf& other = leaves_[candidates[j].leaf];
+      const BoundingBox& ob = nodes_[other.node].box;
+      for (int d = 0; d < 3; ++d) {
+        a[d * k + j] = ob.lo[d] + candidates[j].shift[d];
+        a[(3 + d) * k + j] = ob.hi[d] + candidates[j].shift[d];
+      }
+      a[6 * k + j] = other.radius;
+      a[7 * k + j] = other.drift_allowed;
+    }
+    const double* __restrict const clo_x = a;
+    const double* __restrict const clo_y = a + k;
+    const double* __restrict const clo_z = a + 2 * k;
+    const double* __restrict const chi_x = a + 3 * k;
+    const double* __restrict const chi_y = a + 4 * k;
+    const double* __restrict const chi_z = a + 5 * k;
+    const double* __restrict const cradius = a + 6 * k;
+    const double* __restrict const cdrift = a + 7 * k;
+    std::uint8_t* __restrict const keep = keep_flags.data();
+    thread_local std::vector<std::uint8_t> kept_flags;
+    kept_flags.assign(k, 0);
+    std::uint8_t* __restrict const kept = kept_flags.data();  // by any of the cell's leaves
     for (std::int32_t l = tc.leaf_begin; l < tc.leaf_end; ++l) {
       const Leaf& leaf = leaves_[l];
       const BoundingBox& b = nodes_[leaf.node].box;
-      const std::size_t before = lists.found.size();
-      for (const LeafNeighbour& nb : candidates) {
-        const Leaf& other = leaves_[nb.leaf];
-        if (box_distance(b, nodes_[other.node].box, nb.shift) <=
-            std::max(leaf.radius, other.radius) + leaf.drift_allowed + other.drift_allowed)
-          lists.found.push_back(nb);
+      const double lo_x = b.lo[0], lo_y = b.lo[1], lo_z = b.lo[2];
+      const double hi_x = b.hi[0], hi_y = b.hi[1], hi_z = b.hi[2];
+      const double radius_a = leaf.radius, drift_a = leaf.drift_allowed;
+      for (std::size_t j = 0; j < k; ++j) {
+        const double gx = std::max(0.0, std::max(clo_x[j] - hi_x, lo_x - chi_x[j]));
+        const double gy = std::max(0.0, std::max(clo_y[j] - hi_y, lo_y - chi_y[j]));
+        const double gz = std::max(0.0, std::max(clo_z[j] - hi_z, lo_z - chi_z[j]));
+        double d2 = 0.0;
+        d2 += gx * gx;
+        d2 += gy * gy;
+        d2 += gz * gz;
+        keep[j] = std::sqrt(d2) <= std::max(radius_a, cradius[j]) + drift_a + cdrift[j];
+        kept[j] |= keep[j];
       }
-      lists.count.push_back(static_cast<std::int32_t>(lists.found.size() - before));
+      // Every candidate written, the next one over it unless kept: no branch to mispredict.
+      Leaf& target = leaves_[l];
+      std::size_t end = lists.found.size();
+      target.neighbours_begin = static_cast<std::int32_t>(end);
+      lists.found.resize(end + k);
+      LeafNeighbour* const out = lists.found.data();
+      for (std::size_t j = 0; j < k; ++j) {
+        out[end] = candidates[j];
+        end += keep[j];
+      }
+      lists.found.resize(end);
+      target.neighbours_end = static_cast<std::int32_t>(end);
     }
-    for (const LeafNeighbour& nb : lists.found)
-      lists.cells_read.push_back(leaves_[nb.leaf].task_cell);
+    for (std::size_t j = 0; j < k; ++j)
+      if (kept[j]) lists.cells_read.push_back(leaves_[candidates[j].leaf].task_cell);
     std::sort(lists.cells_read.begin(), lists.cells_read.end());
     lists.cells_read.erase(std::unique(lists.cells_read.begin(), lists.cells_read.end()),
                            lists.cells_read.end());
   });
-  std::size_t total = 0;
-  std::vector<std::size_t> offset(task_cells_.size());
+  neighbour_entries_ = 0;
   task_neighbours_.clear();
   for (std::size_t c = 0; c < task_cells_.size(); ++c) {
     TaskCell& tc = task_cells_[c];
-    offset[c] = total;
-    for (std::int32_t l = tc.leaf_begin; l < tc.leaf_end; ++l) {
-      Leaf& leaf = leaves_[l];
-      leaf.neighbours_begin = static_cast<std::int32_t>(total);
-      total += static_cast<std::size_t>(lists_[c].count[l - tc.leaf_begin]);
-      leaf.neighbours_end = static_cast<std::int32_t>(total);
-    }
+    neighbour_entries_ += lists_[c].found.size();
     tc.neighbours_begin = static_cast<std::int32_t>(task_neighbours_.size());
     task_neighbours_.insert(task_neighbours_.end(), lists_[c].cells_read.begin(),
                             lists_[c].cells_read.end());
     tc.neighbours_end = static_cast<std::int32_t>(task_neighbours_.size());
   }
-  // Grown only, never value-initialised again (that alone took 220 ms of a 2 M-particle
-  // rebuild); entries past `total` are stale and no leaf's range reaches them.
-  if (neighbours_.size() < total) neighbours_.resize(total);
-  tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
-    std::copy(lists_[c].found.begin(), lists_[c].found.end(),
-              neighbours_.begin() + static_cast<std::ptrdiff_t>(offset[c]));
-  });
 }
 
 void CellTree::collect_neighbours(const TreeNode& target, std::int32_t node_index,

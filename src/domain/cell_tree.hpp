@@ -61,7 +61,7 @@ struct Leaf {
   std::int32_t task_cell = 0;
   double radius = 0;          // planned interaction radius: radius_margin x largest at rebuild
   double drift_allowed = 0;   // a particle drifting further forces a rebuild
-  std::int32_t neighbours_begin = 0, neighbours_end = 0;  // into CellTree's neighbour ranges
+  std::int32_t neighbours_begin = 0, neighbours_end = 0;  // into its task cell's list
 };
 
 struct TaskCell {
@@ -90,7 +90,9 @@ class CellTree {
     return build(box, x, y, z, radius, params, order, CellTree{});
   }
 
-  // With the particles in tree order: bounding boxes, radii and neighbour lists.
+  // With the particles in tree order: bounding boxes, radii and neighbour lists. It may run
+  // again later on the same tree, after the particles moved or their radii changed (as long
+  // as the particle order is kept): the lists are then those of the new positions and radii.
   void finish(std::span<const double> x, std::span<const double> y, std::span<const double> z,
               std::span<const double> radius);
 
@@ -102,12 +104,16 @@ class CellTree {
   std::span<const TaskCell> task_cells() const { return task_cells_; }
   // The leaves (with periodic shifts) a leaf's particles may interact with, in a fixed order.
   std::span<const LeafNeighbour> leaf_neighbours(const Leaf& l) const {
-    return std::span(neighbours_).subspan(l.neighbours_begin,
-                                          l.neighbours_end - l.neighbours_begin);
+    return std::span(lists_[l.task_cell].found)
+        .subspan(l.neighbours_begin, l.neighbours_end - l.neighbours_begin);
   }
   std::span<const std::int32_t> task_cell_neighbours(const TaskCell& t) const {
     return std::span(task_neighbours_)
         .subspan(t.neighbours_begin, t.neighbours_end - t.neighbours_begin);
+  }
+  // The length of all leaves' neighbour lists together.
+  std::size_t neighbour_entries() const {
+    return neighbour_entries_;
   }
   // The leaf holding particle i.
   std::int32_t leaf_of(std::size_t i) const { return leaf_of_particle_[i]; }
@@ -126,16 +132,15 @@ class CellTree {
   std::vector<TreeNode> nodes_;  // top-level cells first, in grid order
   std::vector<Leaf> leaves_;
   std::vector<TaskCell> task_cells_;
-  std::vector<LeafNeighbour> neighbours_;
   std::vector<std::int32_t> task_neighbours_;
   std::vector<std::int32_t> leaf_of_particle_;
-  // finish()'s per-task-cell lists before they are concatenated, kept for the next tree.
+  // finish()'s lists, per task cell (the leaves' ranges point into them), kept for the next tree.
   struct CellLists {
     std::vector<LeafNeighbour> found;  // its leaves' lists, one after the other
-    std::vector<std::int32_t> count;   // per leaf
     std::vector<std::int32_t> cells_read;
   };
   std::vector<CellLists> lists_;
+  std::size_t neighbour_entries_ = 0;
   std::vector<std::int32_t> cell_of_;  // build()'s top-level cell of each particle
 };
 

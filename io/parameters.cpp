@@ -1,4 +1,5 @@
 // The parameter schema: every section and key Kestrel reads, with defaults and checks.
+#include <bit>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -123,6 +124,8 @@ const SectionEntry section_entries[] = {
        s.required("dt_min", t.dt_min, Range::positive());
        s.required("dt_max", t.dt_max, Range::positive());
        s.optional("time_step_limiter", t.time_step_limiter);
+       s.optional("time_step_limiter_ratio", t.time_step_limiter_ratio,
+                  Range::between(2, 1 << 20));
        s.optional("global_time_step", t.global_time_step);
        for (const char* k : {"max_dt_RMS_factor", "dt_RMS_use_gas_only", "max_nr_rt_subcycles"})
          s.accepted_without_effect(k);
@@ -130,6 +133,11 @@ const SectionEntry section_entries[] = {
          throw InputError(r.file().string() + ": TimeIntegration:time_end (" +
                           format_double(t.time_end) + ") is before time_begin (" +
                           format_double(t.time_begin) + ")");
+       if (!std::has_single_bit(static_cast<unsigned>(t.time_step_limiter_ratio)))
+         throw InputError(r.file().string() + ": TimeIntegration:time_step_limiter_ratio (" +
+                          std::to_string(t.time_step_limiter_ratio) +
+                          ") must be a power of two (2, 4, 8, ...): steps are power-of-two "
+                          "bins");
        if (t.dt_max < t.dt_min)
          throw InputError(r.file().string() + ": TimeIntegration:dt_max (" +
                           format_double(t.dt_max) + ") is smaller than dt_min (" +

@@ -23,6 +23,10 @@ struct TimeIntegrationParameters {
   double dt_min = 0.0;
   double dt_max = 0.0;
   bool time_step_limiter = true;
+  // The largest ratio of neighbours' steps the limiter allows: a power of two, 4 as in SWIFT
+  // (bins differ by at most 2); 2 conserves energy better at 30 % more updates
+  // (docs/accuracy.md, Sedov).
+  int time_step_limiter_ratio = 4;
   bool global_time_step = false;
 };
 

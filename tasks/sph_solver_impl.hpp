@@ -17,10 +17,11 @@
 // pressure and force factors stay those of its last density loop, the ones its own du/dt was
 // computed with: the pair terms an active particle gets from it then match what it gave
 // itself, which conserves energy far better than predicting them (docs/physics.md).
-// The time-step limiter (Saitoh & Makino 2009): an active particle's bin is at most 2 above
-// its neighbours' smallest, and a sleeping neighbour whose bin is more than 2 above an active
-// particle's new bin is woken: its step is cut to end at the active particle's next step end,
-// with its kick corrected (the half kick it got was for the longer step).
+// The time-step limiter (Saitoh & Makino 2009): an active particle's bin is at most L above
+// its neighbours' smallest (L = 2 by default, TimeIntegration:time_step_limiter_ratio = 2^L),
+// and a sleeping neighbour whose bin is more than L above an active particle's new bin is
+// woken: its step is cut to end at the active particle's next step end, with its kick
+// corrected (the half kick it got was for the longer step).
 #pragma once
 
 #include <tbb/parallel_for.h>
@@ -131,6 +132,7 @@ class SphSolverImpl final : public HydroSolver {
                           ? settings_.min_neighbours
                           : std::max(2, static_cast<int>(target_neighbours_ / 4.0));
     limiter_ = settings_.time.limiter && !settings_.time.global_time_step;
+    limiter_bins_ = settings_.time.limiter_bins;
     // A d-dimensional problem lives in the first d coordinates.
     for (std::size_t i = 0; i < gas_.size(); ++i) {
       if (nu < 3) gas_.z[i] = gas_.vz[i] = 0.0;
@@ -1073,7 +1075,7 @@ class SphSolverImpl final : public HydroSolver {
   // The new bin of every active particle: its time step (CFL and volume change) capped by
   // TimeIntegration:dt_max, rounded down to a power of two, no larger than the timeline allows
   // at now_ (a particle moves to a larger bin only at a multiple of the larger step), and with
-  // the limiter at most 2 above its neighbours' smallest bin.
+  // the limiter at most limiter_bins_ above its neighbours' smallest bin.
   void compute_time_step(std::size_t c) {
     const TaskCell& cell = tree_.task_cells()[c];
     CellReport& report = reports_[c];
@@ -1104,7 +1106,7 @@ class SphSolverImpl final : public HydroSolver {
         report.error = describe(i, c) + buf;
       }
       int bin = std::min(timeline_.bin_for_time_step(std::min(dt, ts.dt_max)), allowed);
-      if (limiter_) bin = std::min(bin, fields_.min_neighbour_bin[i] + 2);
+      if (limiter_) bin = std::min(bin, fields_.min_neighbour_bin[i] + limiter_bins_);
       bin = std::max(bin, 0);
       fields_.time_bin[i] = static_cast<TimeBin>(bin);
       cell_min = std::min(cell_min, bin);
@@ -1117,9 +1119,9 @@ class SphSolverImpl final : public HydroSolver {
     cell_state_[c].min_new_bin = cell_min;
   }
 
-  // The wake-up of Saitoh & Makino (2009): a sleeping particle j whose bin is more than 2
-  // above the new bin b of an active neighbour ends its step at the neighbour's next step end,
-  // now + 2^b, instead of its own later end. Its first half kick was for the longer step, so
+  // The wake-up of Saitoh & Makino (2009): a sleeping particle j whose bin is more than
+  // limiter_bins_ above the new bin b of an active neighbour ends its step at the neighbour's
+  // next step end, now + 2^b, instead of its own later end. Its first half kick was for the longer step, so
   // v and u are corrected by a (dt_new - dt_old)/2; the part of the step already drifted used
   // the old half-step velocity, so the position owes dv (now - t_begin), which its next drift
   // adds.
@@ -1150,7 +1152,7 @@ class SphSolverImpl final : public HydroSolver {
       if (leaf_nearby > max_time_bin) continue;
       for (std::int32_t jj = leaf.begin; jj < leaf.end; ++jj) {
         const auto j = static_cast<std::size_t>(jj);
-        if (was_active(j) || bin[j] <= leaf_nearby + 2) continue;
+        if (was_active(j) || bin[j] <= leaf_nearby + limiter_bins_) continue;
         const ActiveNeighbourBin found = gather_particle<ActiveNeighbourBin>(
             tree_, leaf, j, positions(), Reach{fields_.support_squared[j], fields_.support_squared.data()},
             LeafExtents{leaf_box_.data(), leaf_reach_squared_.data(), leaf_active_.data()},
@@ -1159,7 +1161,7 @@ class SphSolverImpl final : public HydroSolver {
             });
         if (found.bin_depth == 0.0) continue;
         const int b = bin_of_depth(found.bin_depth);
-        if (bin[j] <= b + 2) continue;
+        if (bin[j] <= b + limiter_bins_) continue;
         const IntegerTime wake_at = now + ticks_of_bin(b);
         if (wake_at >= fields_.ti_end[j]) continue;
         wake(j, wake_at);
@@ -1227,6 +1229,7 @@ class SphSolverImpl final : public HydroSolver {
   double target_neighbours_ = 0;
   int min_neighbours_ = 2;
   bool limiter_ = true;
+  int limiter_bins_ = 2;  // the largest bin difference between neighbours
   IntegerTime now_ = 0, next_end_ = 0;
   int local_rank_ = 0;  // every cell is local until the MPI layer partitions them
   bool force_rebuild_ = false;

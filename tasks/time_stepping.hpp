@@ -16,7 +16,8 @@ struct TimeSteppingSettings {
   double dt_min = 0.0;       // a particle needing a smaller step is a fatal error
   double dt_max = INFINITY;  // the largest step
   bool global_time_step = false;  // every particle in the smallest bin
-  bool limiter = true;  // neighbours' bins differ by at most 2; sleeping ones are woken
+  bool limiter = true;  // neighbours' bins differ by at most limiter_bins; sleeping ones are woken
+  int limiter_bins = 2;  // log2 of TimeIntegration:time_step_limiter_ratio
 };
 
 // What the last step did.

@@ -220,40 +220,50 @@ TEST(IndividualSteps, PopulationsStepInTheirOwnBinsAndActiveStepsMatchBruteForce
 }
 
 // A hot sphere in a cold box (sound speeds differ by 30): after every step, no particle that
-// was just active has a sleeping neighbour in a bin more than 2 above its own, unless that
-// neighbour was woken to end its step no later than the active particle's next step end.
+// was just active has a sleeping neighbour in a bin more than L above its own (L = 2, the
+// default, and L = 1: TimeIntegration:time_step_limiter_ratio 4 and 2), unless that neighbour
+// was woken to end its step no later than the active particle's next step end; and some
+// neighbours sit exactly L bins above (the limit is reached, not stricter than asked).
 TEST(IndividualSteps, LimiterWakesSleepingNeighbours) {
-  GasParticles gas = two_temperature_box(12, 900.0, 1.0, 0.15);
-  const SphSolverSettings s = box_settings(true);
-  auto solver = make_sph_solver(gas, s);
-  solver->initialise();
-  const SphFields& f = solver->fields();
-  std::uint64_t woken = 0;
-  for (int step = 1; step <= 40; ++step) {
-    solver->step(step);
-    woken += solver->last_step().woken;
-    const IntegerTime now = solver->current_time();
-    GasParticles at;
-    solver->predict(now_of(*solver, s), at, nullptr);
-    for (std::size_t i = 0; i < gas.size(); ++i) {
-      if (f.ti_begin[i] != now) continue;  // only the particles just active
-      const double H2 = Kernel::gamma * Kernel::gamma * at.h[i] * at.h[i];
-      for (std::size_t j = 0; j < gas.size(); ++j) {
-        double dx = std::remainder(at.x[i] - at.x[j], 1.0);
-        double dy = std::remainder(at.y[i] - at.y[j], 1.0);
-        double dz = std::remainder(at.z[i] - at.z[j], 1.0);
-        if (dx * dx + dy * dy + dz * dz >= H2 || f.ti_begin[j] == now) continue;
-        const bool limited = f.time_bin[j] <= f.time_bin[i] + 2;
-        const bool wakes_in_time = f.ti_end[j] <= now + ticks_of_bin(f.time_bin[i]);
-        ASSERT_TRUE(limited || wakes_in_time)
-            << "step " << step << ": ID " << gas.id[j] << " in bin " << int{f.time_bin[j]}
-            << " (step end " << f.ti_end[j] << ") next to ID " << gas.id[i] << " in bin "
-            << int{f.time_bin[i]} << " at " << now;
+  for (int bins : {2, 1}) {
+    GasParticles gas = two_temperature_box(12, 900.0, 1.0, 0.15);
+    SphSolverSettings s = box_settings(true);
+    s.time.limiter_bins = bins;
+    auto solver = make_sph_solver(gas, s);
+    solver->initialise();
+    const SphFields& f = solver->fields();
+    std::uint64_t woken = 0, at_limit = 0;
+    for (int step = 1; step <= 40; ++step) {
+      solver->step(step);
+      woken += solver->last_step().woken;
+      const IntegerTime now = solver->current_time();
+      GasParticles at;
+      solver->predict(now_of(*solver, s), at, nullptr);
+      for (std::size_t i = 0; i < gas.size(); ++i) {
+        if (f.ti_begin[i] != now) continue;  // only the particles just active
+        const double H2 = Kernel::gamma * Kernel::gamma * at.h[i] * at.h[i];
+        for (std::size_t j = 0; j < gas.size(); ++j) {
+          double dx = std::remainder(at.x[i] - at.x[j], 1.0);
+          double dy = std::remainder(at.y[i] - at.y[j], 1.0);
+          double dz = std::remainder(at.z[i] - at.z[j], 1.0);
+          if (dx * dx + dy * dy + dz * dz >= H2 || f.ti_begin[j] == now) continue;
+          const bool limited = f.time_bin[j] <= f.time_bin[i] + bins;
+          const bool wakes_in_time = f.ti_end[j] <= now + ticks_of_bin(f.time_bin[i]);
+          at_limit += f.time_bin[j] == f.time_bin[i] + bins;
+          ASSERT_TRUE(limited || wakes_in_time)
+              << "L = " << bins << ", step " << step << ": ID " << gas.id[j] << " in bin "
+              << int{f.time_bin[j]} << " (step end " << f.ti_end[j] << ") next to ID "
+              << gas.id[i] << " in bin " << int{f.time_bin[i]} << " at " << now;
+        }
       }
     }
+    std::printf("L = %d: limiter woke %llu particles in 40 steps; %llu neighbour pairs at the "
+                "limit\n",
+                bins, static_cast<unsigned long long>(woken),
+                static_cast<unsigned long long>(at_limit));
+    EXPECT_GT(woken, 0u);
+    EXPECT_GT(at_limit, 0u);
   }
-  std::printf("limiter woke %llu particles in 40 steps\n", static_cast<unsigned long long>(woken));
-  EXPECT_GT(woken, 0u);
 }
 
 GasParticles run_hot_sphere(int threads, int steps) {

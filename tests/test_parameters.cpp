@@ -181,6 +181,16 @@ TEST_F(ParameterFileTest, OutOfRangeValues) {
   EXPECT_NE(e.find("Snapshots:compression: value 12 is out of range: must be in [0, 9]"),
             std::string::npos)
       << e;
+  e = error_of(
+      replace(swift_sod, "time_end:   0.2", "time_end: 0.2\n  time_step_limiter_ratio: 6"));
+  EXPECT_NE(e.find("TimeIntegration:time_step_limiter_ratio (6) must be a power of two"),
+            std::string::npos)
+      << e;
+  e = error_of(
+      replace(swift_sod, "time_end:   0.2", "time_end: 0.2\n  time_step_limiter_ratio: 1"));
+  EXPECT_NE(e.find("TimeIntegration:time_step_limiter_ratio: value 1 is out of range"),
+            std::string::npos)
+      << e;
   e = error_of(replace(swift_sod, "time_end:   0.2", "time_end: -0.2"));
   EXPECT_NE(e.find("time_end (-0.2) is before time_begin (0)"), std::string::npos) << e;
 }

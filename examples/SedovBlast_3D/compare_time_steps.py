@@ -2,8 +2,11 @@
 """Sedov blast with individual time steps (limiter on, the default) against one global step.
 
 Runs kestrel on the same ICs (n^3 lattice, default 64^3) once with individual time steps for
-each thread count of --threads (default 2) and once with TimeIntegration:global_time_step: true
-(at the largest thread count; --no-global skips it), analyses each final snapshot with
+each thread count of --threads (default 2), once more with individual steps and the stricter
+limiter TimeIntegration:time_step_limiter_ratio: 2 (neighbours' steps within a factor 2 instead
+of 4; run "ratio2", at the largest thread count; --no-ratio2 skips it) and once with
+TimeIntegration:global_time_step: true (at the largest thread count; --no-global skips it),
+analyses each final snapshot with
 analyse.py against the Sedov-Taylor solution, and reports per run: steps, particle updates
 (the sum of timesteps.txt's `updates` column) and their fraction of N x steps, tree rebuilds,
 wall time (kestrel's own, from start-up to exit), L1(rho), shock-radius error, peak density and
@@ -114,6 +117,8 @@ def main():
     p.add_argument("--n", type=int, default=64, help="particles per side (default 64)")
     p.add_argument("--threads", default="2", help="thread counts for the individual-step runs")
     p.add_argument("--no-global", action="store_true", help="skip the global-step run")
+    p.add_argument("--no-ratio2", action="store_true",
+                   help="skip the run with time_step_limiter_ratio: 2")
     p.add_argument("--work-dir", default=None)
     p.add_argument("--kestrel", default=os.path.join(ROOT, "build", "kestrel"))
     args = p.parse_args()
@@ -126,6 +131,9 @@ def main():
                        check=True)
     runs = [run("individual", os.path.join(work, f"individual_{t}threads"), ic, t, args.kestrel,
                 []) for t in threads]
+    if not args.no_ratio2:
+        runs.append(run("ratio2", os.path.join(work, f"ratio2_{max(threads)}threads"), ic,
+                        max(threads), args.kestrel, ["TimeIntegration:time_step_limiter_ratio:2"]))
     if not args.no_global:
         runs.append(run("global", os.path.join(work, f"global_{max(threads)}threads"), ic,
                         max(threads), args.kestrel, ["TimeIntegration:global_time_step:1"]))
@@ -153,6 +161,13 @@ def main():
               f"{ratio_wall:.2f} x the wall time ({ind['threads']} threads)")
         for r in runs:
             r["global_over_individual"] = {"updates": ratio_updates, "wall": ratio_wall}
+        for r in runs:
+            if r["run"] == "ratio2":
+                r["global_over_this"] = {
+                    "updates": glob[0]["particle_updates"] / r["particle_updates"],
+                    "wall": glob[0]["wall_s"] / r["wall_s"]}
+                print(f"global / ratio2: {r['global_over_this']['updates']:.2f} x the particle "
+                      f"updates, {r['global_over_this']['wall']:.2f} x the wall time")
     with open(os.path.join(work, "compare_time_steps.json"), "w") as f:
         json.dump(runs, f, indent=1)
     plot(runs, os.path.join(work, "sedov_time_steps.png"))

@@ -5,6 +5,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -155,6 +156,7 @@ void Simulation::prepare_gas() {
   s.time.dt_max = ti.dt_max;
   s.time.global_time_step = ti.global_time_step;
   s.time.limiter = ti.time_step_limiter;
+  s.time.limiter_bins = std::countr_zero(static_cast<unsigned>(ti.time_step_limiter_ratio));
   s.u_min = sph.minimal_temperature > 0.0 ? u_of_temperature(sph.minimal_temperature) : 0.0;
   const auto& ph = params_.physics;
   s.gravity.on = ph.self_gravity || ph.external_potential != ExternalPotentialChoice::none;

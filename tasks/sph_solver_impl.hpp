@@ -483,12 +483,12 @@ class SphSolverImpl final : public HydroSolver {
   // Whether a rebuild sorts the particles into a new tree, or keeps the tree (the same
   // particles in the same leaves, the same top-level grid) and redoes only what the drift and
   // the growth of h made stale: the boxes, radii and neighbour lists (CellTree::finish).
-  // Keeping it saves the sort and the reordering of every particle array (more than half of a
-  // rebuild at 64^3); its leaves loosen as particles move apart, which lengthens the lists and
-  // the neighbour loops' searches. So it sorts once the lists have grown by 10 % since the
-  // last sort (64^3 Sedov: 12 sorts in 82 rebuilds, 1.2 s less in 17-18 s; growths of 20 %
-  // and 30 % were 0.3-0.5 s slower, docs/performance.md), or when the grid a sort would
-  // choose for the current radii differs.
+  // Keeping it saves the sort and the reordering of every particle array (40 % of a rebuild
+  // at 64^3); its leaves loosen as particles move apart, which lengthens the lists and the
+  // neighbour loops' searches. So it sorts once the lists (of the last rebuild) have grown by
+  // 10 % since the last sort (64^3 Sedov: 12 sorts in 82 rebuilds, 1.2 s less in 17-18 s;
+  // growths of 20 % and 30 % were 0.3-0.5 s slower, docs/performance.md), or when the grid a
+  // sort would choose for the current radii differs.
   bool sort_due(double max_radius) const {
     if (tree_.task_cells().empty()) return true;
     constexpr double list_growth = 1.1;
@@ -1121,10 +1121,10 @@ class SphSolverImpl final : public HydroSolver {
 
   // The wake-up of Saitoh & Makino (2009): a sleeping particle j whose bin is more than
   // limiter_bins_ above the new bin b of an active neighbour ends its step at the neighbour's
-  // next step end, now + 2^b, instead of its own later end. Its first half kick was for the longer step, so
-  // v and u are corrected by a (dt_new - dt_old)/2; the part of the step already drifted used
-  // the old half-step velocity, so the position owes dv (now - t_begin), which its next drift
-  // adds.
+  // next step end, now + 2^b, instead of its own later end. Its first half kick was for the
+  // longer step, so v and u are corrected by a (dt_new - dt_old)/2; the part of the step
+  // already drifted used the old half-step velocity, so the position owes dv (now - t_begin),
+  // which its next drift adds.
   void limit_time_step(std::size_t c) {
     const auto cells = tree_.task_cells();
     const TaskCell& cell = cells[c];

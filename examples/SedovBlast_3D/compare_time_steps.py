@@ -6,15 +6,15 @@ each thread count of --threads (default 2), once more with individual steps and 
 limiter TimeIntegration:time_step_limiter_ratio: 2 (neighbours' steps within a factor 2 instead
 of 4; run "ratio2", at the largest thread count; --no-ratio2 skips it) and once with
 TimeIntegration:global_time_step: true (at the largest thread count; --no-global skips it),
-analyses each final snapshot with
-analyse.py against the Sedov-Taylor solution, and reports per run: steps, particle updates
+analyses each final snapshot with analyse.py against the Sedov-Taylor solution, and reports
+per run: steps, particle updates
 (the sum of timesteps.txt's `updates` column) and their fraction of N x steps, tree rebuilds,
 wall time (kestrel's own, from start-up to exit), L1(rho), shock-radius error, peak density and
 the total-energy change. With several thread counts it also gives the parallel efficiency.
 
 Writes, in the work folder (default examples/SedovBlast_3D/compare_n<N>/):
   compare_time_steps.json   everything above, one object per run
-  sedov_time_steps.png      density against r for both runs and the exact solution, and the
+  sedov_time_steps.png      density against r for the runs and the exact solution, and the
                             relative total-energy change against time from statistics.txt
 
 Example: examples/SedovBlast_3D/compare_time_steps.py --n 64 --threads 1,2
@@ -133,7 +133,8 @@ def main():
                 []) for t in threads]
     if not args.no_ratio2:
         runs.append(run("ratio2", os.path.join(work, f"ratio2_{max(threads)}threads"), ic,
-                        max(threads), args.kestrel, ["TimeIntegration:time_step_limiter_ratio:2"]))
+                        max(threads), args.kestrel,
+                        ["TimeIntegration:time_step_limiter_ratio:2"]))
     if not args.no_global:
         runs.append(run("global", os.path.join(work, f"global_{max(threads)}threads"), ic,
                         max(threads), args.kestrel, ["TimeIntegration:global_time_step:1"]))

@@ -112,9 +112,7 @@ class CellTree {
         .subspan(t.neighbours_begin, t.neighbours_end - t.neighbours_begin);
   }
   // The length of all leaves' neighbour lists together.
-  std::size_t neighbour_entries() const {
-    return neighbour_entries_;
-  }
+  std::size_t neighbour_entries() const { return neighbour_entries_; }
   // The leaf holding particle i.
   std::int32_t leaf_of(std::size_t i) const { return leaf_of_particle_[i]; }
 

@@ -1140,6 +1140,13 @@ class SphSolverImpl final : public HydroSolver {
     bool woke = false;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
+      // A leaf whose sleeping particles are all within limiter_bins_ of the smallest new bin
+      // around the cell has nobody to wake: no search of its neighbours.
+      int sleeping_max = -1;
+      for (std::int32_t j = leaf.begin; j < leaf.end; ++j)
+        if (!was_active(static_cast<std::size_t>(j)))
+          sleeping_max = std::max(sleeping_max, int{bin[j]});
+      if (sleeping_max <= nearby + limiter_bins_) continue;
       // The smallest new bin among the active leaves this leaf may interact with: most
       // leaves of a cell next to an active one have none, and need no per-particle search.
       int leaf_nearby = max_time_bin + 1;

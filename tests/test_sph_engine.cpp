@@ -360,12 +360,11 @@ TEST(CellTree, LeafNeighbourListsEqualBruteForce) {
           }
           // Some particles are outside their top-level cell now (else this pass tests
           // nothing new).
-          const auto& cells = tree.grid().cells_per_dim();
           const auto& width = tree.grid().cell_size();
           std::size_t outside = 0;
           for (int c = 0; c < tree.grid().cell_count(); ++c) {
             const TreeNode& root = tree.nodes()[c];
-            const int ix = c / (cells[1] * cells[2]);
+            const int ix = tree.grid().cell_coordinates(c)[0];
             for (std::int32_t i = root.begin; i < root.end; ++i)
               outside += x[i] < ix * width[0] || x[i] > (ix + 1) * width[0];
           }

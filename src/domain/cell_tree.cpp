@@ -218,7 +218,7 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
   for (int c = 0; c < grid_.cell_count(); ++c) {
     const TreeNode& root = nodes_[c];
     if (root.begin == root.end) continue;
-    const std::array<int, 3> idx{c / (n[1] * n[2]), (c / n[2]) % n[1], c % n[2]};
+    const std::array<int, 3> idx = grid_.cell_coordinates(c);
     for (int d = 0; d < dim; ++d) {
       const double lo = idx[d] * w[d], hi = lo + w[d];
       if (box_.periodic || idx[d] > 0) overhang = std::max(overhang, lo - root.box.lo[d]);

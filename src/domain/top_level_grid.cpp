@@ -29,10 +29,12 @@ int TopLevelGrid::cell_index(double x, double y, double z) const {
   return (c[0] * n_[1] + c[1]) * n_[2] + c[2];
 }
 
+std::array<int, 3> TopLevelGrid::cell_coordinates(int cell) const {
+  return {cell / (n_[1] * n_[2]), (cell / n_[2]) % n_[1], cell % n_[2]};
+}
+
 std::array<double, 3> TopLevelGrid::centre(int cell) const {
-  const int i = cell / (n_[1] * n_[2]);
-  const int j = (cell / n_[2]) % n_[1];
-  const int k = cell % n_[2];
+  const auto [i, j, k] = cell_coordinates(cell);
   return {(i + 0.5) * width_[0], (j + 0.5) * width_[1], (k + 0.5) * width_[2]};
 }
 

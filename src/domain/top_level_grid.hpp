@@ -23,6 +23,8 @@ class TopLevelGrid {
 
   // Row-major index (x slowest, as SWIFT orders its top-level cells).
   int cell_index(double x, double y, double z) const;
+  // The cell's position (i, j, k) in the grid, the inverse of the row-major index.
+  std::array<int, 3> cell_coordinates(int cell) const;
   std::array<double, 3> centre(int cell) const;
 
  private:

@@ -126,6 +126,8 @@ const SectionEntry section_entries[] = {
        s.optional("time_step_limiter", t.time_step_limiter);
        s.optional("time_step_limiter_ratio", t.time_step_limiter_ratio,
                   Range::between(2, 1 << 20));
+       s.optional("time_step_limiter_wake_up_ratio", t.time_step_limiter_wake_up_ratio,
+                  Range::between(2, 1 << 20));
        s.optional("global_time_step", t.global_time_step);
        for (const char* k : {"max_dt_RMS_factor", "dt_RMS_use_gas_only", "max_nr_rt_subcycles"})
          s.accepted_without_effect(k);
@@ -138,6 +140,19 @@ const SectionEntry section_entries[] = {
                           std::to_string(t.time_step_limiter_ratio) +
                           ") must be a power of two (2, 4, 8, ...): steps are power-of-two "
                           "bins");
+       if (!std::has_single_bit(static_cast<unsigned>(t.time_step_limiter_wake_up_ratio)))
+         throw InputError(r.file().string() +
+                          ": TimeIntegration:time_step_limiter_wake_up_ratio (" +
+                          std::to_string(t.time_step_limiter_wake_up_ratio) +
+                          ") must be a power of two (2, 4, 8, ...): steps are power-of-two "
+                          "bins");
+       if (t.time_step_limiter_wake_up_ratio > t.time_step_limiter_ratio)
+         throw InputError(r.file().string() +
+                          ": TimeIntegration:time_step_limiter_wake_up_ratio (" +
+                          std::to_string(t.time_step_limiter_wake_up_ratio) +
+                          ") is larger than time_step_limiter_ratio (" +
+                          std::to_string(t.time_step_limiter_ratio) +
+                          "): neighbours' steps would differ by more than the limiter allows");
        if (t.dt_max < t.dt_min)
          throw InputError(r.file().string() + ": TimeIntegration:dt_max (" +
                           format_double(t.dt_max) + ") is smaller than dt_min (" +

@@ -27,6 +27,11 @@ struct TimeIntegrationParameters {
   // (bins differ by at most 2); 2 conserves energy better at 30 % more updates
   // (docs/accuracy.md, Sedov).
   int time_step_limiter_ratio = 4;
+  // A sleeping particle whose step is more than this many times an active neighbour's new
+  // step is woken: a power of two, at most time_step_limiter_ratio. 2 conserves energy 3.8x
+  // better than 4 (SWIFT's, the same as the ratio) in the 64^3 Sedov blast, for 9 % more
+  // updates (docs/accuracy.md).
+  int time_step_limiter_wake_up_ratio = 2;
   bool global_time_step = false;
 };
 

@@ -19,9 +19,10 @@
 // itself, which conserves energy far better than predicting them (docs/physics.md).
 // The time-step limiter (Saitoh & Makino 2009): an active particle's bin is at most L above
 // its neighbours' smallest (L = 2 by default, TimeIntegration:time_step_limiter_ratio = 2^L),
-// and a sleeping neighbour whose bin is more than L above an active particle's new bin is
-// woken: its step is cut to end at the active particle's next step end, with its kick
-// corrected (the half kick it got was for the longer step).
+// and a sleeping neighbour whose bin is more than W <= L above an active particle's new bin is
+// woken (W = 1 by default, time_step_limiter_wake_up_ratio = 2^W): its step is cut to end at
+// the active particle's next step end, with its kick corrected (the half kick it got was for
+// the longer step).
 #pragma once
 
 #include <tbb/parallel_for.h>
@@ -133,6 +134,9 @@ class SphSolverImpl final : public HydroSolver {
                           : std::max(2, static_cast<int>(target_neighbours_ / 4.0));
     limiter_ = settings_.time.limiter && !settings_.time.global_time_step;
     limiter_bins_ = settings_.time.limiter_bins;
+    // Never above limiter_bins_ (io/parameters.cpp rejects a larger wake-up ratio): bins of
+    // neighbours must stay within the limiter's ratio.
+    wake_up_bins_ = std::min(settings_.time.wake_up_bins, limiter_bins_);
     // A d-dimensional problem lives in the first d coordinates.
     for (std::size_t i = 0; i < gas_.size(); ++i) {
       if (nu < 3) gas_.z[i] = gas_.vz[i] = 0.0;
@@ -1120,8 +1124,11 @@ class SphSolverImpl final : public HydroSolver {
   }
 
   // The wake-up of Saitoh & Makino (2009): a sleeping particle j whose bin is more than
-  // limiter_bins_ above the new bin b of an active neighbour ends its step at the neighbour's
-  // next step end, now + 2^b, instead of its own later end. Its first half kick was for the
+  // wake_up_bins_ above the new bin b of an active neighbour ends its step at the neighbour's
+  // next step end, now + 2^b, instead of its own later end. (With wake_up_bins_ = 1 rather
+  // than limiter_bins_ = 2 the 64^3 Sedov blast conserves energy 3.8 times better for 9 %
+  // more updates; waking at 0 would change nothing, since bins nest: a particle one bin above
+  // b ends its step by now + 2^b anyway. docs/accuracy.md.) Its first half kick was for the
   // longer step, so v and u are corrected by a (dt_new - dt_old)/2; the part of the step
   // already drifted used the old half-step velocity, so the position owes dv (now - t_begin),
   // which its next drift adds.
@@ -1140,13 +1147,13 @@ class SphSolverImpl final : public HydroSolver {
     bool woke = false;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
-      // A leaf whose sleeping particles are all within limiter_bins_ of the smallest new bin
+      // A leaf whose sleeping particles are all within wake_up_bins_ of the smallest new bin
       // around the cell has nobody to wake: no search of its neighbours.
       int sleeping_max = -1;
       for (std::int32_t j = leaf.begin; j < leaf.end; ++j)
         if (!was_active(static_cast<std::size_t>(j)))
           sleeping_max = std::max(sleeping_max, int{bin[j]});
-      if (sleeping_max <= nearby + limiter_bins_) continue;
+      if (sleeping_max <= nearby + wake_up_bins_) continue;
       // The smallest new bin among the active leaves this leaf may interact with: most
       // leaves of a cell next to an active one have none, and need no per-particle search.
       int leaf_nearby = max_time_bin + 1;
@@ -1159,7 +1166,7 @@ class SphSolverImpl final : public HydroSolver {
       if (leaf_nearby > max_time_bin) continue;
       for (std::int32_t jj = leaf.begin; jj < leaf.end; ++jj) {
         const auto j = static_cast<std::size_t>(jj);
-        if (was_active(j) || bin[j] <= leaf_nearby + limiter_bins_) continue;
+        if (was_active(j) || bin[j] <= leaf_nearby + wake_up_bins_) continue;
         const ActiveNeighbourBin found = gather_particle<ActiveNeighbourBin>(
             tree_, leaf, j, positions(), Reach{fields_.support_squared[j], fields_.support_squared.data()},
             LeafExtents{leaf_box_.data(), leaf_reach_squared_.data(), leaf_active_.data()},
@@ -1168,7 +1175,7 @@ class SphSolverImpl final : public HydroSolver {
             });
         if (found.bin_depth == 0.0) continue;
         const int b = bin_of_depth(found.bin_depth);
-        if (bin[j] <= b + limiter_bins_) continue;
+        if (bin[j] <= b + wake_up_bins_) continue;
         const IntegerTime wake_at = now + ticks_of_bin(b);
         if (wake_at >= fields_.ti_end[j]) continue;
         wake(j, wake_at);
@@ -1237,6 +1244,7 @@ class SphSolverImpl final : public HydroSolver {
   int min_neighbours_ = 2;
   bool limiter_ = true;
   int limiter_bins_ = 2;  // the largest bin difference between neighbours
+  int wake_up_bins_ = 1;  // a sleeping particle further above an active one's new bin wakes
   IntegerTime now_ = 0, next_end_ = 0;
   int local_rank_ = 0;  // every cell is local until the MPI layer partitions them
   bool force_rebuild_ = false;

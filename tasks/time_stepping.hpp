@@ -18,6 +18,9 @@ struct TimeSteppingSettings {
   bool global_time_step = false;  // every particle in the smallest bin
   bool limiter = true;  // neighbours' bins differ by at most limiter_bins; sleeping ones are woken
   int limiter_bins = 2;  // log2 of TimeIntegration:time_step_limiter_ratio
+  // A sleeping particle more than wake_up_bins above an active neighbour's new bin is woken
+  // (log2 of TimeIntegration:time_step_limiter_wake_up_ratio; at most limiter_bins).
+  int wake_up_bins = 1;
 };
 
 // What the last step did.

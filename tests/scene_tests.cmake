@@ -43,10 +43,11 @@ kestrel_scene_test(sod_3d_perturbed SodShock_3D "--ic=--nx 24 --lattice perturbe
   --max L1_rho=0.044 --max L1_v=0.097 --max L1_P=0.058 --max L1_u=0.086)
 
 # ---- Sedov blast 3D: --n 24 (13824 particles), t = 0.05 --------------------------------------
-# Individual time steps with the limiter and the SPHENIX scheme (the defaults).
+# Individual time steps with the limiter and the SPHENIX scheme (the defaults). Energy -2.5e-4
+# (+4.1e-4 with TimeIntegration:time_step_limiter_wake_up_ratio: 4, SWIFT's wake-up).
 kestrel_scene_test(sedov_3d SedovBlast_3D "--ic=--n 24" --threads 1
   --max L1_rho=0.36 --max L1_v=0.41 --max L1_P=0.83 --min peak_density=1.4
-  --abs-max shock_radius_error=0.036 --abs-max energy_change=5.1e-4)
+  --abs-max shock_radius_error=0.036 --abs-max energy_change=3.1e-4)
 # The same with one global step: the same accuracy, for several times the particle updates.
 kestrel_scene_test(sedov_3d_global_step SedovBlast_3D "--ic=--n 24" --threads 1
   -P TimeIntegration:global_time_step:1
@@ -57,7 +58,7 @@ kestrel_scene_test(sedov_3d_global_step SedovBlast_3D "--ic=--n 24" --threads 1
 kestrel_scene_test(sedov_3d_classic SedovBlast_3D "--ic=--n 24" --threads 1
   -P SPH:scheme:classic
   --max L1_rho=0.39 --max L1_v=0.46 --max L1_P=1.0 --min peak_density=1.7
-  --abs-max shock_radius_error=0.11 --abs-max energy_change=8.9e-4)
+  --abs-max shock_radius_error=0.11 --abs-max energy_change=9.9e-4)
 # Without the limiter the shock runs into sleeping particles: total energy is not conserved
 # (+34 % measured). The bound is a lower one: the test shows that the limiter matters.
 kestrel_scene_test(sedov_3d_no_limiter SedovBlast_3D "--ic=--n 24" --threads 1

@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <random>
+#include <utility>
 
 #include "gas_comparison.hpp"
 #include "physics/hydro/sph_equations.hpp"
@@ -220,15 +221,19 @@ TEST(IndividualSteps, PopulationsStepInTheirOwnBinsAndActiveStepsMatchBruteForce
 }
 
 // A hot sphere in a cold box (sound speeds differ by 30): after every step, no particle that
-// was just active has a sleeping neighbour in a bin more than L above its own (L = 2, the
-// default, and L = 1: TimeIntegration:time_step_limiter_ratio 4 and 2), unless that neighbour
-// was woken to end its step no later than the active particle's next step end; and some
-// neighbours sit exactly L bins above (the limit is reached, not stricter than asked).
+// was just active has a sleeping neighbour in a bin more than W above its own (the wake-up
+// bins: W = 1, the default, and W = 2, with the limiter's L = 2, and W = L = 1; that is
+// TimeIntegration:time_step_limiter_wake_up_ratio 2 and 4, time_step_limiter_ratio 4 and 2),
+// unless that neighbour was woken to end its step no later than the active particle's next
+// step end; and some neighbours sit exactly W bins above (the limit is reached, not stricter
+// than asked). Fails for W = 1 if the wake-up follows L = 2 instead.
 TEST(IndividualSteps, LimiterWakesSleepingNeighbours) {
-  for (int bins : {2, 1}) {
+  for (auto [limiter, wake_up] : {std::pair{2, 1}, std::pair{2, 2}, std::pair{1, 1}}) {
+    const int bins = wake_up;
     GasParticles gas = two_temperature_box(12, 900.0, 1.0, 0.15);
     SphSolverSettings s = box_settings(true);
-    s.time.limiter_bins = bins;
+    s.time.limiter_bins = limiter;
+    s.time.wake_up_bins = wake_up;
     auto solver = make_sph_solver(gas, s);
     solver->initialise();
     const SphFields& f = solver->fields();
@@ -251,15 +256,15 @@ TEST(IndividualSteps, LimiterWakesSleepingNeighbours) {
           const bool wakes_in_time = f.ti_end[j] <= now + ticks_of_bin(f.time_bin[i]);
           at_limit += f.time_bin[j] == f.time_bin[i] + bins;
           ASSERT_TRUE(limited || wakes_in_time)
-              << "L = " << bins << ", step " << step << ": ID " << gas.id[j] << " in bin "
+              << "L = " << limiter << ", W = " << bins << ", step " << step << ": ID " << gas.id[j] << " in bin "
               << int{f.time_bin[j]} << " (step end " << f.ti_end[j] << ") next to ID "
               << gas.id[i] << " in bin " << int{f.time_bin[i]} << " at " << now;
         }
       }
     }
-    std::printf("L = %d: limiter woke %llu particles in 40 steps; %llu neighbour pairs at the "
-                "limit\n",
-                bins, static_cast<unsigned long long>(woken),
+    std::printf("L = %d, W = %d: limiter woke %llu particles in 40 steps; %llu neighbour "
+                "pairs at the limit\n",
+                limiter, bins, static_cast<unsigned long long>(woken),
                 static_cast<unsigned long long>(at_limit));
     EXPECT_GT(woken, 0u);
     EXPECT_GT(at_limit, 0u);

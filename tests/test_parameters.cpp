@@ -191,6 +191,19 @@ TEST_F(ParameterFileTest, OutOfRangeValues) {
   EXPECT_NE(e.find("TimeIntegration:time_step_limiter_ratio: value 1 is out of range"),
             std::string::npos)
       << e;
+  e = error_of(replace(swift_sod, "time_end:   0.2",
+                       "time_end: 0.2\n  time_step_limiter_wake_up_ratio: 3"));
+  EXPECT_NE(e.find("TimeIntegration:time_step_limiter_wake_up_ratio (3) must be a power of two"),
+            std::string::npos)
+      << e;
+  // Waking later than the limiter's ratio would let neighbours' bins drift apart.
+  e = error_of(replace(swift_sod, "time_end:   0.2",
+                       "time_end: 0.2\n  time_step_limiter_ratio: 2\n"
+                       "  time_step_limiter_wake_up_ratio: 4"));
+  EXPECT_NE(e.find("TimeIntegration:time_step_limiter_wake_up_ratio (4) is larger than "
+                   "time_step_limiter_ratio (2)"),
+            std::string::npos)
+      << e;
   e = error_of(replace(swift_sod, "time_end:   0.2", "time_end: -0.2"));
   EXPECT_NE(e.find("time_end (-0.2) is before time_begin (0)"), std::string::npos) << e;
 }

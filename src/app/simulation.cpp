@@ -157,6 +157,8 @@ void Simulation::prepare_gas() {
   s.time.global_time_step = ti.global_time_step;
   s.time.limiter = ti.time_step_limiter;
   s.time.limiter_bins = std::countr_zero(static_cast<unsigned>(ti.time_step_limiter_ratio));
+  s.time.wake_up_bins =
+      std::countr_zero(static_cast<unsigned>(ti.time_step_limiter_wake_up_ratio));
   s.u_min = sph.minimal_temperature > 0.0 ? u_of_temperature(sph.minimal_temperature) : 0.0;
   const auto& ph = params_.physics;
   s.gravity.on = ph.self_gravity || ph.external_potential != ExternalPotentialChoice::none;

@@ -24,13 +24,14 @@ struct TimeIntegrationParameters {
   double dt_max = 0.0;
   bool time_step_limiter = true;
   // The largest ratio of neighbours' steps the limiter allows: a power of two, 4 as in SWIFT
-  // (bins differ by at most 2); 2 conserves energy better at 30 % more updates
-  // (docs/accuracy.md, Sedov).
+  // (bins differ by at most 2); 2 gives about the same accuracy as 4 with the default wake-up
+  // in the 64^3 Sedov blast, for 19 % more updates (docs/accuracy.md).
   int time_step_limiter_ratio = 4;
   // A sleeping particle whose step is more than this many times an active neighbour's new
-  // step is woken: a power of two, at most time_step_limiter_ratio. 2 conserves energy 3.8x
-  // better than 4 (SWIFT's, the same as the ratio) in the 64^3 Sedov blast, for 9 % more
-  // updates (docs/accuracy.md).
+  // step is woken: a power of two, at most time_step_limiter_ratio. 2 rather than 4 (SWIFT's,
+  // the same as the ratio) in the 64^3 Sedov blast: L1_rho 0.2098 against 0.2112 (one global
+  // step: 0.2090), the largest energy error 1.3e-3 against 1.9e-3, for 9 % more updates
+  // (docs/accuracy.md).
   int time_step_limiter_wake_up_ratio = 2;
   bool global_time_step = false;
 };

@@ -1126,7 +1126,8 @@ class SphSolverImpl final : public HydroSolver {
   // The wake-up of Saitoh & Makino (2009): a sleeping particle j whose bin is more than
   // wake_up_bins_ above the new bin b of an active neighbour ends its step at the neighbour's
   // next step end, now + 2^b, instead of its own later end. (With wake_up_bins_ = 1 rather
-  // than limiter_bins_ = 2 the 64^3 Sedov blast conserves energy 3.8 times better for 9 %
+  // than limiter_bins_ = 2 the 64^3 Sedov blast's L1_rho is 0.2098 instead of 0.2112 (one
+  // global step: 0.2090) and its largest total-energy error 1.3e-3 instead of 1.9e-3, for 9 %
   // more updates; waking at 0 would change nothing, since bins nest: a particle one bin above
   // b ends its step by now + 2^b anyway. docs/accuracy.md.) Its first half kick was for the
   // longer step, so v and u are corrected by a (dt_new - dt_old)/2; the part of the step

@@ -96,7 +96,12 @@ TEST_F(ParameterFileTest, ReadsSwiftHydroTestFile) {
   EXPECT_EQ(p.physics.hydro, HydroChoice::sph);
   EXPECT_FALSE(p.physics.self_gravity);
   EXPECT_EQ(p.scheduler.cell_split_size, 400);          // default
+  EXPECT_EQ(p.time_integration.time_step_limiter_ratio, 4);          // default
+  EXPECT_EQ(p.time_integration.time_step_limiter_wake_up_ratio, 2);  // default
   EXPECT_DOUBLE_EQ(p.eos.gamma, 5.0 / 3.0);             // default
+  const RunParameters swift_limiter = read_parameters(write(replace(
+      swift_sod, "time_end:   0.2", "time_end: 0.2\n  time_step_limiter_wake_up_ratio: 4")));
+  EXPECT_EQ(swift_limiter.time_integration.time_step_limiter_wake_up_ratio, 4);
   EXPECT_EQ(p.statistics.energy_file_name, "statistics");
 }
 

@@ -2,10 +2,15 @@
 """Sedov blast with individual time steps (limiter on, the default) against one global step.
 
 Runs kestrel on the same ICs (n^3 lattice, default 64^3) once with individual time steps for
-each thread count of --threads (default 2), once more with individual steps and the stricter
-limiter TimeIntegration:time_step_limiter_ratio: 2 (neighbours' steps within a factor 2 instead
-of 4; run "ratio2", at the largest thread count; --no-ratio2 skips it) and once with
-TimeIntegration:global_time_step: true (at the largest thread count; --no-global skips it),
+each thread count of --threads (default 2), twice more with individual steps and other
+limiters (at the largest thread count; --no-variants skips them):
+  wake4   TimeIntegration:time_step_limiter_wake_up_ratio: 4, SWIFT's limiter: a sleeping
+          particle is woken only when its step is more than 4 times an active neighbour's
+          (the default wakes it at more than 2 times);
+  ratio2  TimeIntegration:time_step_limiter_ratio: 2, the strictest: neighbours' steps within a
+          factor 2 instead of 4,
+and once with TimeIntegration:global_time_step: true (at the largest thread count; --no-global
+skips it),
 analyses each final snapshot with analyse.py against the Sedov-Taylor solution, and reports
 per run: steps, particle updates
 (the sum of timesteps.txt's `updates` column) and their fraction of N x steps, tree rebuilds,
@@ -37,6 +42,10 @@ sys.path.insert(0, os.path.join(ROOT, "tools"))
 from kestrel_py import snapshot as snap  # noqa: E402
 
 PYTHON = "/usr/bin/python3"
+
+# The other limiters run beside the default (-P overrides).
+VARIANTS = {"wake4": "TimeIntegration:time_step_limiter_wake_up_ratio:4",
+            "ratio2": "TimeIntegration:time_step_limiter_ratio:2"}
 
 
 def run(name, folder, ic, threads, kestrel, overrides):
@@ -117,8 +126,8 @@ def main():
     p.add_argument("--n", type=int, default=64, help="particles per side (default 64)")
     p.add_argument("--threads", default="2", help="thread counts for the individual-step runs")
     p.add_argument("--no-global", action="store_true", help="skip the global-step run")
-    p.add_argument("--no-ratio2", action="store_true",
-                   help="skip the run with time_step_limiter_ratio: 2")
+    p.add_argument("--no-variants", action="store_true",
+                   help="skip the runs with other limiters (wake4, ratio2)")
     p.add_argument("--work-dir", default=None)
     p.add_argument("--kestrel", default=os.path.join(ROOT, "build", "kestrel"))
     args = p.parse_args()
@@ -131,10 +140,10 @@ def main():
                        check=True)
     runs = [run("individual", os.path.join(work, f"individual_{t}threads"), ic, t, args.kestrel,
                 []) for t in threads]
-    if not args.no_ratio2:
-        runs.append(run("ratio2", os.path.join(work, f"ratio2_{max(threads)}threads"), ic,
-                        max(threads), args.kestrel,
-                        ["TimeIntegration:time_step_limiter_ratio:2"]))
+    if not args.no_variants:
+        for name, override in VARIANTS.items():
+            runs.append(run(name, os.path.join(work, f"{name}_{max(threads)}threads"), ic,
+                            max(threads), args.kestrel, [override]))
     if not args.no_global:
         runs.append(run("global", os.path.join(work, f"global_{max(threads)}threads"), ic,
                         max(threads), args.kestrel, ["TimeIntegration:global_time_step:1"]))
@@ -163,12 +172,12 @@ def main():
         for r in runs:
             r["global_over_individual"] = {"updates": ratio_updates, "wall": ratio_wall}
         for r in runs:
-            if r["run"] == "ratio2":
+            if r["run"] in VARIANTS:
                 r["global_over_this"] = {
                     "updates": glob[0]["particle_updates"] / r["particle_updates"],
                     "wall": glob[0]["wall_s"] / r["wall_s"]}
-                print(f"global / ratio2: {r['global_over_this']['updates']:.2f} x the particle "
-                      f"updates, {r['global_over_this']['wall']:.2f} x the wall time")
+                print(f"global / {r['run']}: {r['global_over_this']['updates']:.2f} x the "
+                      f"particle updates, {r['global_over_this']['wall']:.2f} x the wall time")
     with open(os.path.join(work, "compare_time_steps.json"), "w") as f:
         json.dump(runs, f, indent=1)
     plot(runs, os.path.join(work, "sedov_time_steps.png"))

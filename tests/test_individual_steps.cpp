@@ -229,7 +229,6 @@ TEST(IndividualSteps, PopulationsStepInTheirOwnBinsAndActiveStepsMatchBruteForce
 // than asked). Fails for W = 1 if the wake-up follows L = 2 instead.
 TEST(IndividualSteps, LimiterWakesSleepingNeighbours) {
   for (auto [limiter, wake_up] : {std::pair{2, 1}, std::pair{2, 2}, std::pair{1, 1}}) {
-    const int bins = wake_up;
     GasParticles gas = two_temperature_box(12, 900.0, 1.0, 0.15);
     SphSolverSettings s = box_settings(true);
     s.time.limiter_bins = limiter;
@@ -252,19 +251,20 @@ TEST(IndividualSteps, LimiterWakesSleepingNeighbours) {
           double dy = std::remainder(at.y[i] - at.y[j], 1.0);
           double dz = std::remainder(at.z[i] - at.z[j], 1.0);
           if (dx * dx + dy * dy + dz * dz >= H2 || f.ti_begin[j] == now) continue;
-          const bool limited = f.time_bin[j] <= f.time_bin[i] + bins;
+          const bool limited = f.time_bin[j] <= f.time_bin[i] + wake_up;
           const bool wakes_in_time = f.ti_end[j] <= now + ticks_of_bin(f.time_bin[i]);
-          at_limit += f.time_bin[j] == f.time_bin[i] + bins;
+          at_limit += f.time_bin[j] == f.time_bin[i] + wake_up;
           ASSERT_TRUE(limited || wakes_in_time)
-              << "L = " << limiter << ", W = " << bins << ", step " << step << ": ID " << gas.id[j] << " in bin "
-              << int{f.time_bin[j]} << " (step end " << f.ti_end[j] << ") next to ID "
-              << gas.id[i] << " in bin " << int{f.time_bin[i]} << " at " << now;
+              << "L = " << limiter << ", W = " << wake_up << ", step " << step << ": ID "
+              << gas.id[j] << " in bin " << int{f.time_bin[j]} << " (step end " << f.ti_end[j]
+              << ") next to ID " << gas.id[i] << " in bin " << int{f.time_bin[i]} << " at "
+              << now;
         }
       }
     }
     std::printf("L = %d, W = %d: limiter woke %llu particles in 40 steps; %llu neighbour "
                 "pairs at the limit\n",
-                limiter, bins, static_cast<unsigned long long>(woken),
+                limiter, wake_up, static_cast<unsigned long long>(woken),
                 static_cast<unsigned long long>(at_limit));
     EXPECT_GT(woken, 0u);
     EXPECT_GT(at_limit, 0u);

@@ -90,9 +90,10 @@ struct ForceAndNeighbourBin {
 };
 
 // The smallest new bin among the active neighbours of a sleeping particle.
-struct ActiveNeighbourBin {
-  double bin_depth = 0;
-  static constexpr std::array<bool, 1> maximum_fields{true};
+// An active leaf a limiter search may visit, with its smallest new bin.
+struct ReachableLeaf {
+  int min_new_bin;
+  const LeafNeighbour* neighbour;
 };
 
 // Which parts of a step a graph holds.
@@ -1134,6 +1135,7 @@ class SphSolverImpl final : public HydroSolver {
   // already drifted used the old half-step velocity, so the position owes dv (now - t_begin),
   // which its next drift adds.
   void limit_time_step(std::size_t c) {
+    thread_local std::vector<ReachableLeaf> reachable;
     const auto cells = tree_.task_cells();
     const TaskCell& cell = cells[c];
     int nearby = max_time_bin + 1;  // smallest new bin in the active cells around
@@ -1143,7 +1145,6 @@ class SphSolverImpl final : public HydroSolver {
     CellReport& report = reports_[c];
     const auto leaves = tree_.leaves();
     const TimeBin* bin = fields_.time_bin.data();
-    const IntegerTime* begin = fields_.ti_begin.data();
     const IntegerTime now = now_;
     bool woke = false;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
@@ -1157,26 +1158,27 @@ class SphSolverImpl final : public HydroSolver {
       if (sleeping_max <= nearby + wake_up_bins_) continue;
       // The smallest new bin among the active leaves this leaf may interact with: most
       // leaves of a cell next to an active one have none, and need no per-particle search.
+      // The active neighbour leaves, sorted by their smallest new bin, for the searches.
+      reachable.clear();
       int leaf_nearby = max_time_bin + 1;
       for (const LeafNeighbour& nb : tree_.leaf_neighbours(leaf)) {
-        if (!leaf_active_[nb.leaf] || leaf_min_new_bin_[nb.leaf] >= leaf_nearby) continue;
+        if (!leaf_active_[nb.leaf]) continue;
+        reachable.push_back({leaf_min_new_bin_[nb.leaf], &nb});
+        if (leaf_min_new_bin_[nb.leaf] >= leaf_nearby) continue;
         const double d = box_distance(leaf_box_[l], leaf_box_[nb.leaf], nb.shift);
         if (d * d < std::max(leaf_reach_squared_[l], leaf_reach_squared_[nb.leaf]))
           leaf_nearby = leaf_min_new_bin_[nb.leaf];
       }
       if (leaf_nearby > max_time_bin) continue;
+      std::sort(reachable.begin(), reachable.end(),
+                [](const ReachableLeaf& a, const ReachableLeaf& b) {
+                  return a.min_new_bin < b.min_new_bin;
+                });
       for (std::int32_t jj = leaf.begin; jj < leaf.end; ++jj) {
         const auto j = static_cast<std::size_t>(jj);
         if (was_active(j) || bin[j] <= leaf_nearby + wake_up_bins_) continue;
-        const ActiveNeighbourBin found = gather_particle<ActiveNeighbourBin>(
-            tree_, leaf, j, positions(), Reach{fields_.support_squared[j], fields_.support_squared.data()},
-            LeafExtents{leaf_box_.data(), leaf_reach_squared_.data(), leaf_active_.data()},
-            [&](std::size_t, std::size_t i, const PairSeparation&) {
-              return ActiveNeighbourBin{begin[i] == now ? bin_depth(bin[i]) : 0.0};
-            });
-        if (found.bin_depth == 0.0) continue;
-        const int b = bin_of_depth(found.bin_depth);
-        if (bin[j] <= b + wake_up_bins_) continue;
+        const int b = smallest_active_bin_near(j, reachable);
+        if (b > max_time_bin || bin[j] <= b + wake_up_bins_) continue;
         const IntegerTime wake_at = now + ticks_of_bin(b);
         if (wake_at >= fields_.ti_end[j]) continue;
         wake(j, wake_at);
@@ -1195,6 +1197,47 @@ class SphSolverImpl final : public HydroSolver {
         st.max_pending = std::max(st.max_pending, std::sqrt(p2));
       }
     }
+  }
+
+  // The smallest new bin among the active particles i within reach of sleeping particle j
+  // (r < max(H_j, H_i)), or max_time_bin + 1 if there is none. `reachable` holds the active
+  // leaves around j's leaf sorted by their smallest new bin, so the search stops at the first
+  // leaf that cannot lower what it found (most searches end in the first leaf in reach). The
+  // same leaves, distances and neighbours as a gather over the leaf's neighbour list (the
+  // same box test and distance filter), so the same wake-ups.
+  int smallest_active_bin_near(std::size_t j, const std::vector<ReachableLeaf>& reachable) {
+    thread_local NeighbourCandidates found;
+    const PositionView pos = positions();
+    const double reach_j = fields_.support_squared[j];
+    const auto leaves = tree_.leaves();
+    int best = max_time_bin + 1;
+    for (const ReachableLeaf& r : reachable) {
+      if (r.min_new_bin >= best) break;
+      const double sx = pos.x[j] - r.neighbour->shift[0], sy = pos.y[j] - r.neighbour->shift[1],
+                   sz = pos.z[j] - r.neighbour->shift[2];
+      const auto n = static_cast<std::size_t>(r.neighbour->leaf);
+      if (point_box_distance_squared(sx, sy, sz, leaf_box_[n]) >=
+          std::max(reach_j, leaf_reach_squared_[n]))
+        continue;
+      const Leaf& other = leaves[n];
+      const auto room = static_cast<std::size_t>(other.end - other.begin) + filter_slack;
+      if (found.index.size() < room) {
+        found.index.resize(room);
+        found.dx.resize(room);
+        found.dy.resize(room);
+        found.dz.resize(room);
+        found.r2.resize(room);
+      }
+      const std::size_t kept = filter_within_reach(
+          sx, sy, sz, pos, other.begin, other.end, reach_j, fields_.support_squared.data(),
+          found.index.data(), found.dx.data(), found.dy.data(), found.dz.data(),
+          found.r2.data(), 0);
+      for (std::size_t k = 0; k < kept; ++k) {
+        const std::size_t i = found.index[k];
+        if (was_active(i)) best = std::min(best, int{fields_.time_bin[i]});
+      }
+    }
+    return best;
   }
 
   // (The bin itself is left alone: active neighbours' searches may be reading it. The

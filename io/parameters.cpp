@@ -3,6 +3,7 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <utility>
 
 #include "core/error.hpp"
 #include "io/parameter_reader.hpp"
@@ -135,17 +136,15 @@ const SectionEntry section_entries[] = {
          throw InputError(r.file().string() + ": TimeIntegration:time_end (" +
                           format_double(t.time_end) + ") is before time_begin (" +
                           format_double(t.time_begin) + ")");
-       if (!std::has_single_bit(static_cast<unsigned>(t.time_step_limiter_ratio)))
-         throw InputError(r.file().string() + ": TimeIntegration:time_step_limiter_ratio (" +
-                          std::to_string(t.time_step_limiter_ratio) +
-                          ") must be a power of two (2, 4, 8, ...): steps are power-of-two "
-                          "bins");
-       if (!std::has_single_bit(static_cast<unsigned>(t.time_step_limiter_wake_up_ratio)))
-         throw InputError(r.file().string() +
-                          ": TimeIntegration:time_step_limiter_wake_up_ratio (" +
-                          std::to_string(t.time_step_limiter_wake_up_ratio) +
-                          ") must be a power of two (2, 4, 8, ...): steps are power-of-two "
-                          "bins");
+       for (const auto& [key, ratio] : {std::pair{"time_step_limiter_ratio",
+                                                  t.time_step_limiter_ratio},
+                                        std::pair{"time_step_limiter_wake_up_ratio",
+                                                  t.time_step_limiter_wake_up_ratio}})
+         if (!std::has_single_bit(static_cast<unsigned>(ratio)))
+           throw InputError(r.file().string() + ": TimeIntegration:" + key + " (" +
+                            std::to_string(ratio) +
+                            ") must be a power of two (2, 4, 8, ...): steps are power-of-two "
+                            "bins");
        if (t.time_step_limiter_wake_up_ratio > t.time_step_limiter_ratio)
          throw InputError(r.file().string() +
                           ": TimeIntegration:time_step_limiter_wake_up_ratio (" +

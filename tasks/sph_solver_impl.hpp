@@ -89,7 +89,6 @@ struct ForceAndNeighbourBin {
   static constexpr auto maximum_fields = maximum_fields_with_one_more<Force, true>();
 };
 
-// The smallest new bin among the active neighbours of a sleeping particle.
 // An active leaf a limiter search may visit, with its smallest new bin.
 struct ReachableLeaf {
   int min_new_bin;
@@ -1220,14 +1219,7 @@ class SphSolverImpl final : public HydroSolver {
           std::max(reach_j, leaf_reach_squared_[n]))
         continue;
       const Leaf& other = leaves[n];
-      const auto room = static_cast<std::size_t>(other.end - other.begin) + filter_slack;
-      if (found.index.size() < room) {
-        found.index.resize(room);
-        found.dx.resize(room);
-        found.dy.resize(room);
-        found.dz.resize(room);
-        found.r2.resize(room);
-      }
+      found.make_room(static_cast<std::size_t>(other.end - other.begin) + filter_slack);
       const std::size_t kept = filter_within_reach(
           sx, sy, sz, pos, other.begin, other.end, reach_j, fields_.support_squared.data(),
           found.index.data(), found.dx.data(), found.dy.data(), found.dz.data(),

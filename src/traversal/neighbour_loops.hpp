@@ -255,6 +255,17 @@ struct NeighbourCandidates {
   std::vector<double> dx, dy, dz, r2;
   std::size_t size = 0;
   double reach_squared = 0;  // collected for one-sided reaches up to this
+
+  // Room for at least `room` entries (grown at least twofold; the kept entries stay).
+  void make_room(std::size_t room) {
+    if (index.size() >= room) return;
+    const std::size_t grown = std::max(room, 2 * index.size());
+    index.resize(grown);
+    dx.resize(grown);
+    dy.resize(grown);
+    dz.resize(grown);
+    r2.resize(grown);
+  }
 };
 
 inline void collect_candidates(const CellTree& tree, const Leaf& leaf, std::size_t i,
@@ -265,16 +276,8 @@ inline void collect_candidates(const CellTree& tree, const Leaf& leaf, std::size
   for_each_leaf_in_reach(
       tree, leaf, i, pos, reach_squared, LeafExtents{boxes},
       [&](double sx, double sy, double sz, const Leaf& other) {
-        const std::size_t room =
-            out.size + static_cast<std::size_t>(other.end - other.begin) + filter_slack;
-        if (out.index.size() < room) {
-          const std::size_t grown = std::max(room, 2 * out.index.size());
-          out.index.resize(grown);
-          out.dx.resize(grown);
-          out.dy.resize(grown);
-          out.dz.resize(grown);
-          out.r2.resize(grown);
-        }
+        out.make_room(out.size + static_cast<std::size_t>(other.end - other.begin) +
+                      filter_slack);
         out.size = filter_within_reach(sx, sy, sz, pos, other.begin, other.end, reach_squared,
                                        nullptr, out.index.data(), out.dx.data(), out.dy.data(),
                                        out.dz.data(), out.r2.data(), out.size);

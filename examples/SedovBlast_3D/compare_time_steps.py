@@ -10,7 +10,11 @@ limiters (at the largest thread count; --no-variants skips them):
   ratio2  TimeIntegration:time_step_limiter_ratio: 2, the strictest: neighbours' steps within a
           factor 2 instead of 4,
 and once with TimeIntegration:global_time_step: true (at the largest thread count; --no-global
-skips it),
+skips it), and with --energy-matched once more with the global step on ICs whose blast energy
+is raised (or lowered) so that the run ends with the total energy the individual-step run ends
+with: L1(rho) moves with the energy a run gains or loses (docs/accuracy.md), so this run tells
+how much of the L1 difference between the two time steppings is their different energy error,
+analysed against the Sedov-Taylor solution for E = 1 like the others,
 analyses each final snapshot with analyse.py against the Sedov-Taylor solution, and reports
 per run: steps, particle updates
 (the sum of timesteps.txt's `updates` column) and their fraction of N x steps, tree rebuilds,
@@ -128,6 +132,9 @@ def main():
     p.add_argument("--no-global", action="store_true", help="skip the global-step run")
     p.add_argument("--no-variants", action="store_true",
                    help="skip the runs with other limiters (wake4, ratio2)")
+    p.add_argument("--energy-matched", action="store_true",
+                   help="also run the global step with the blast energy that makes it end with "
+                        "the individual-step run's total energy")
     p.add_argument("--work-dir", default=None)
     p.add_argument("--kestrel", default=os.path.join(ROOT, "build", "kestrel"))
     args = p.parse_args()
@@ -148,6 +155,25 @@ def main():
         runs.append(run("global", os.path.join(work, f"global_{max(threads)}threads"), ic,
                         max(threads), args.kestrel, ["TimeIntegration:global_time_step:1"]))
     one = {r["threads"]: r for r in runs if r["run"] == "individual"}
+    for r in runs:
+        r["blast_energy"] = 1.0
+    if args.energy_matched and not args.no_global:
+        # E_tot(t_end) / E_blast = 1 + energy_change; the global step's relative change hardly
+        # depends on a blast energy this close to 1 (-7.68e-4 for 1 and 1.00125 at 64^3).
+        glob = next(r for r in runs if r["run"] == "global")
+        ind = one[max(threads)]
+        energy = (1.0 + ind["energy_change"]) / (1.0 + glob["energy_change"])
+        ic_matched = os.path.join(work, f"sedov_E{energy:.6f}.hdf5")
+        if not os.path.exists(ic_matched):
+            subprocess.run([PYTHON, os.path.join(HERE, "makeIC.py"), "--n", str(args.n),
+                            "--energy", f"{energy:.6f}", "-o", ic_matched], check=True)
+        matched = run("matched", os.path.join(work, f"global_E{energy:.6f}_{max(threads)}threads"),
+                      ic_matched, max(threads), args.kestrel,
+                      ["TimeIntegration:global_time_step:1"])
+        matched["blast_energy"] = float(f"{energy:.6f}")
+        runs.append(matched)
+    for r in runs:  # the end's total energy against the exact solution's E = 1
+        r["energy_end_minus_1"] = r["blast_energy"] * (1.0 + r["energy_change"]) - 1.0
     print(f"\nSedov 3D, N = {runs[0]['n_particles']} ({args.n}^3), t = 0.05")
     print(f"{'run':>10} {'thr':>3} {'steps':>6} {'updates':>11} {'upd/(N st)':>10} "
           f"{'rebuilds':>8} {'wall s':>7} {'eff':>5} {'L1_rho':>7} {'R_s err':>8} {'peak':>6} "
@@ -178,6 +204,12 @@ def main():
                     "wall": glob[0]["wall_s"] / r["wall_s"]}
                 print(f"global / {r['run']}: {r['global_over_this']['updates']:.2f} x the "
                       f"particle updates, {r['global_over_this']['wall']:.2f} x the wall time")
+    matched = [r for r in runs if r["run"] == "matched"]
+    if matched:
+        m, ind = matched[0], one[max(threads)]
+        print(f"global step with blast energy {m['blast_energy']:.6f}: ends at E_tot - 1 = "
+              f"{m['energy_end_minus_1']:+.2e} (individual {ind['energy_end_minus_1']:+.2e}), "
+              f"L1_rho {m['L1_rho']:.5f} against the individual run's {ind['L1_rho']:.5f}")
     with open(os.path.join(work, "compare_time_steps.json"), "w") as f:
         json.dump(runs, f, indent=1)
     plot(runs, os.path.join(work, "sedov_time_steps.png"))

@@ -129,6 +129,7 @@ const SectionEntry section_entries[] = {
                   Range::between(2, 1 << 20));
        s.optional("time_step_limiter_wake_up_ratio", t.time_step_limiter_wake_up_ratio,
                   Range::between(2, 1 << 20));
+       s.optional("neighbour_consistent_kick", t.neighbour_consistent_kick);
        s.optional("global_time_step", t.global_time_step);
        for (const char* k : {"max_dt_RMS_factor", "dt_RMS_use_gas_only", "max_nr_rt_subcycles"})
          s.accepted_without_effect(k);

@@ -31,8 +31,13 @@ struct TimeIntegrationParameters {
   // step is woken: a power of two, at most time_step_limiter_ratio. 2 rather than 4 (SWIFT's,
   // the same as the ratio) in the 64^3 Sedov blast: L1_rho 0.2098 against 0.2112 (one global
   // step: 0.2090), the largest energy error 1.3e-3 against 1.9e-3, for 9 % more updates
-  // (docs/accuracy.md).
+  // (docs/accuracy.md; measured with the plain kick, before neighbour_consistent_kick).
   int time_step_limiter_wake_up_ratio = 2;
+  // With individual steps, a particle's second half kick takes each pair with a neighbour of
+  // shorter step as that neighbour took it during the step (docs/physics.md, "Neighbour-
+  // consistent kick"): at 128^3 the Sedov blast's largest energy error 8.4e-4 instead of
+  // 2.5e-3, for 17 % more wall time at 64^3 (docs/accuracy.md, docs/performance.md).
+  bool neighbour_consistent_kick = true;
   bool global_time_step = false;
 };
 

@@ -16,7 +16,10 @@
 // so an inactive neighbour is read at the current time without being touched. Its h, density,
 // pressure and force factors stay those of its last density loop, the ones its own du/dt was
 // computed with: the pair terms an active particle gets from it then match what it gave
-// itself, which conserves energy far better than predicting them (docs/physics.md).
+// itself, which conserves energy far better than predicting them (docs/physics.md). What a
+// neighbour with a shorter step took of the pair with those old factors for most of the step,
+// the particle's own second half kick takes too (the neighbour-consistent kick,
+// kick_correction; TimeIntegration:neighbour_consistent_kick).
 // The time-step limiter (Saitoh & Makino 2009): an active particle's bin is at most L above
 // its neighbours' smallest (L = 2 by default, TimeIntegration:time_step_limiter_ratio = 2^L),
 // and a sleeping neighbour whose bin is more than W <= L above an active particle's new bin is
@@ -80,14 +83,35 @@ struct CellState {
 inline double bin_depth(int bin) { return static_cast<double>(max_time_bin - bin); }
 inline int bin_of_depth(double depth) { return max_time_bin - static_cast<int>(depth); }
 
-// The force sums (ForceIncrement or SphenixForceIncrement) and the smallest neighbour bin
-// (for the limiter), in one gather.
+// The force sums (ForceIncrement or SphenixForceIncrement), the smallest neighbour bin (for
+// the limiter) and how much shorter than the particle's own the shortest neighbour's step is
+// (ticks, 0 if none is: for the neighbour-consistent kick), in one gather.
 template <class Force>
-struct ForceAndNeighbourBin {
+struct ForceAndNeighbourSteps {
   Force force;
   double neighbour_bin_depth = 0;
-  static constexpr auto maximum_fields = maximum_fields_with_one_more<Force, true>();
+  double shorter_step = 0;
+  static constexpr auto maximum_fields = [] {
+    std::array<bool, Force::maximum_fields.size() + 2> m{};
+    for (std::size_t f = 0; f < Force::maximum_fields.size(); ++f)
+      m[f] = Force::maximum_fields[f];
+    m[m.size() - 2] = m[m.size() - 1] = true;
+    return m;
+  }();
 };
+
+// The neighbour-consistent kick's correction of a particle's second half kick: acceleration
+// and du/dt.
+struct KickCorrection {
+  double ax = 0, ay = 0, az = 0, du_dt = 0;
+  static constexpr std::array<bool, 4> maximum_fields{false, false, false, false};
+};
+inline void accumulate(KickCorrection& sum, const KickCorrection& k) {
+  sum.ax += k.ax;
+  sum.ay += k.ay;
+  sum.az += k.az;
+  sum.du_dt += k.du_dt;
+}
 
 // An active leaf a limiter search may visit, with its smallest new bin.
 struct ReachableLeaf {
@@ -113,7 +137,9 @@ class SphSolverImpl final : public HydroSolver {
     const SphParameters& sp = settings_.sph;
     sphenix_ = sp.scheme == SphScheme::sphenix;
     gravity_ = settings_.gravity.on;
-    fields_.resize(gas_.size(), sphenix_, gravity_);
+    consistent_kick_ =
+        settings_.time.neighbour_consistent_kick && !settings_.time.global_time_step;
+    fields_.resize(gas_.size(), sphenix_, gravity_, consistent_kick_);
     for (std::size_t i = 0; i < fields_.ic_index.size(); ++i)
       fields_.ic_index[i] = static_cast<std::uint32_t>(i);
     visc_.alpha = sp.viscosity_alpha;
@@ -477,6 +503,7 @@ class SphSolverImpl final : public HydroSolver {
     cell_active_.assign(nc, 0);
     cell_needed_.assign(nc, 0);
     leaf_active_.assign(nl, 0);
+    if (consistent_kick_) leaf_shortest_step_.assign(nl, INFINITY);
     leaf_min_new_bin_.assign(nl, max_time_bin + 1);
     active_cells_.clear();
     needed_cells_.clear();
@@ -685,13 +712,15 @@ class SphSolverImpl final : public HydroSolver {
     return buf;
   }
 
-  // v <- v + a dt and u <- u + du/dt dt (above the floor) for one particle.
-  void kick_particle(std::size_t i, double dt) {
-    gas_.vx[i] += dt * fields_.ax[i];
-    gas_.vy[i] += dt * fields_.ay[i];
-    gas_.vz[i] += dt * fields_.az[i];
+  // v <- v + a dt and u <- u + du/dt dt (above the floor) for one particle, with a and du/dt
+  // changed by `correction` (the neighbour-consistent kick's, for a second half kick).
+  void kick_particle(std::size_t i, double dt, const KickCorrection& correction = {}) {
+    gas_.vx[i] += dt * (fields_.ax[i] + correction.ax);
+    gas_.vy[i] += dt * (fields_.ay[i] + correction.ay);
+    gas_.vz[i] += dt * (fields_.az[i] + correction.az);
     if (!settings_.eos.isothermal())
-      gas_.u[i] = std::max(gas_.u[i] + dt * fields_.du_dt[i], settings_.u_min);
+      gas_.u[i] =
+          std::max(gas_.u[i] + dt * (fields_.du_dt[i] + correction.du_dt), settings_.u_min);
   }
 
   // The second half kick of the step that ends now, with the accelerations just computed.
@@ -706,7 +735,12 @@ class SphSolverImpl final : public HydroSolver {
         fields_.ay[i] += fields_.gravity_ay[i];
         fields_.az[i] += fields_.gravity_az[i];
       }
-      kick_particle(i, half_step(i));
+      if (consistent_kick_)
+        kick_particle(i, half_step(i),
+                      {fields_.kick_correction_ax[i], fields_.kick_correction_ay[i],
+                       fields_.kick_correction_az[i], fields_.kick_correction_du_dt[i]});
+      else
+        kick_particle(i, half_step(i));
       ++report.active;
       // The bin of the step that ended, from its length (a woken step is shorter than 2^bin;
       // the step of length zero at the start counts as bin 0).
@@ -762,6 +796,7 @@ class SphSolverImpl final : public HydroSolver {
         fields_.u_pred[i] = predicted_internal_energy(i, t);
         if (fields_.drift_since_rebuild[i] > leaf.drift_allowed) report.tree_limited = true;
         if (!is_active(i)) continue;
+        if (consistent_kick_) save_seen_factors(i);
         // h of a particle starting its density loop follows the volume since its last one,
         // d ln h / dt = -(div v)/nu, as the start of the ghost's iteration. Within 5 % of the
         // leaf's planned radius (the ghost may want more) the tree is due for a rebuild.
@@ -778,6 +813,21 @@ class SphSolverImpl final : public HydroSolver {
     state.max_drift = max_drift;
     state.max_pending = 0.0;
     state.ti_drift = now_;
+  }
+
+  // What the neighbours of active particle i read of it during the step that ends now: the
+  // factors of its last density loop, before this step's density loop and ghost replace them.
+  void save_seen_factors(std::size_t i) {
+    fields_.seen_h_inv[i] = fields_.h_inv[i];
+    fields_.seen_pressure_term[i] = fields_.pressure_term[i];
+    fields_.seen_rho[i] = fields_.rho[i];
+    fields_.seen_c[i] = fields_.c[i];
+    fields_.seen_balsara[i] = fields_.balsara[i];
+    fields_.seen_P[i] = fields_.P[i];
+    if (sphenix_) {
+      fields_.seen_alpha_visc[i] = fields_.alpha_visc[i];
+      fields_.seen_alpha_diff[i] = fields_.alpha_diff[i];
+    }
   }
 
   // The density sums of particle i (with the SPHENIX Laplacian of u `with_switches`) over the
@@ -896,10 +946,15 @@ class SphSolverImpl final : public HydroSolver {
     const auto leaves = tree_.leaves();
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
+      double shortest = INFINITY;
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
-        if (is_active(i)) finish_particle(i, c);
+        if (!is_active(i)) continue;
+        finish_particle(i, c);
+        shortest = std::min(shortest,
+                            static_cast<double>(fields_.ti_end[i] - fields_.ti_begin[i]));
       }
+      if (consistent_kick_) leaf_shortest_step_[l] = shortest;
       update_leaf_reach(static_cast<std::size_t>(l));
     }
   }
@@ -994,6 +1049,9 @@ class SphSolverImpl final : public HydroSolver {
     const double* vy = fields_.vy_pred.data();
     const double* vz = fields_.vz_pred.data();
     const TimeBin* bin = fields_.time_bin.data();
+    const IntegerTime* ti_begin = fields_.ti_begin.data();
+    const IntegerTime* ti_end = fields_.ti_end.data();
+    const double* support_squared = fields_.support_squared.data();
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
@@ -1001,38 +1059,58 @@ class SphSolverImpl final : public HydroSolver {
         if (!is_active(i)) continue;
         const ForceParticle<K> pi = force_particle_of(i);
         const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
-        const Reach reach{pi.H_squared, fields_.support_squared.data()};
+        // The step that ends now; with the neighbour-consistent kick the gather also reaches
+        // the support of i's previous density loop (whose pairs its neighbours took during
+        // the step; outside both current supports a pair adds no force).
+        const IntegerTime step_i = ti_end[i] - ti_begin[i];
+        const bool consistent = consistent_kick_ && step_i > 0;
+        const double seen_H2 = consistent ? seen_support_squared(i) : 0.0;
+        const Reach reach{std::max(pi.H_squared, seen_H2), support_squared};
         const LeafExtents extents{leaf_box_.data(), leaf_reach_squared_.data()};
+        // The neighbour bin (within the current supports) and, with the consistent kick, how
+        // much shorter than i's an active neighbour's step is.
+        auto steps_of = [&](std::size_t j, const PairSeparation& s) {
+          const bool neighbour = s.r2 < std::max(pi.H_squared, support_squared[j]);
+          const bool shorter = consistent && ti_end[j] == now_;
+          return std::pair{neighbour ? bin_depth(bin[j]) : 0.0,
+                           shorter ? static_cast<double>(std::max<IntegerTime>(
+                                         0, step_i - (ti_end[j] - ti_begin[j])))
+                                   : 0.0};
+        };
         ForceIncrement f;
-        double neighbour_bin_depth = 0;
+        double neighbour_bin_depth = 0, shorter_step = 0;
         if constexpr (with_switches) {
-          using Sum = ForceAndNeighbourBin<SphenixForceIncrement>;
+          using Sum = ForceAndNeighbourSteps<SphenixForceIncrement>;
           const DissipationParticle di = dissipation_particle_of(i);
           const double beta = visc_.beta;
           const Sum sum = gather_particle<Sum>(
               tree_, leaf, i, positions(), reach, extents,
               [&](std::size_t, std::size_t j, const PairSeparation& s) {
+                const auto [depth, shorter] = steps_of(j, s);
                 return Sum{sphenix_force_pair<K, with_xsph>(
                                s, pi, di, force_particle_of(j), dissipation_particle_of(j),
                                m[j], RelativeVelocity{vxi - vx[j], vyi - vy[j], vzi - vz[j]},
                                beta),
-                           bin_depth(bin[j])};
+                           depth, shorter};
               });
           f = sum.force.force;
           fields_.alpha_visc_max_neighbours[i] = sum.force.alpha_visc_max;
           neighbour_bin_depth = sum.neighbour_bin_depth;
+          shorter_step = sum.shorter_step;
         } else {
-          using Sum = ForceAndNeighbourBin<ForceIncrement>;
+          using Sum = ForceAndNeighbourSteps<ForceIncrement>;
           const Sum sum = gather_particle<Sum>(
               tree_, leaf, i, positions(), reach, extents,
               [&](std::size_t, std::size_t j, const PairSeparation& s) {
+                const auto [depth, shorter] = steps_of(j, s);
                 return Sum{force_pair<K, with_xsph>(
                                s, pi, force_particle_of(j), m[j],
                                RelativeVelocity{vxi - vx[j], vyi - vy[j], vzi - vz[j]}, visc_),
-                           bin_depth(bin[j])};
+                           depth, shorter};
               });
           f = sum.force;
           neighbour_bin_depth = sum.neighbour_bin_depth;
+          shorter_step = sum.shorter_step;
         }
         fields_.ax[i] = f.ax;
         fields_.ay[i] = f.ay;
@@ -1044,8 +1122,85 @@ class SphSolverImpl final : public HydroSolver {
         fields_.xsph_z[i] = f.xsph_z;
         fields_.min_neighbour_bin[i] = static_cast<TimeBin>(bin_of_depth(neighbour_bin_depth));
         reports_[c].interactions += static_cast<std::uint64_t>(f.count);
+        if (consistent_kick_) {
+          // Only an active neighbour with a shorter step read i's old factors for longer
+          // than i's own trapezoid gives them: otherwise nothing to correct, and only the
+          // active leaves holding a step shorter than i's are visited.
+          const LeafExtents shorter_leaves{leaf_box_.data(), leaf_reach_squared_.data(),
+                                           leaf_active_.data(), leaf_shortest_step_.data(),
+                                           static_cast<double>(step_i)};
+          const KickCorrection k =
+              shorter_step > 0.0
+                  ? kick_correction<with_switches>(i, leaf, pi, reach, shorter_leaves, step_i)
+                  : KickCorrection{};
+          fields_.kick_correction_ax[i] = k.ax;
+          fields_.kick_correction_ay[i] = k.ay;
+          fields_.kick_correction_az[i] = k.az;
+          fields_.kick_correction_du_dt[i] = settings_.eos.isothermal() ? 0.0 : k.du_dt;
+        }
       }
     }
+  }
+
+  double seen_support_squared(std::size_t i) const {
+    const double H = K::gamma / fields_.seen_h_inv[i];
+    return H * H;
+  }
+
+  // The neighbour-consistent kick (docs/physics.md): during the step of active particle i,
+  // which ends now, a neighbour j read i's factors of its previous density loop ("seen"); j's
+  // kicks took the pair with them for all of i's step but the last half of j's own, while
+  // i's trapezoid gives the new factors ("now") half of i's step. So i's second half kick
+  // takes the pair with w F_now + (1 - w) F_seen, w = min(1, step_j / step_i), F being what
+  // j adds to i's acceleration and du/dt with i's factors (j's are the same in both): the
+  // correction is the sum of (1 - w) (F_seen - F_now) over the active neighbours.
+  template <bool with_switches>
+  KickCorrection kick_correction(std::size_t i, const Leaf& leaf, const ForceParticle<K>& now_i,
+                                 const Reach& reach, const LeafExtents& extents,
+                                 IntegerTime step_i) const {
+    const double* m = gas_.mass.data();
+    const double* vx = fields_.vx_pred.data();
+    const double* vy = fields_.vy_pred.data();
+    const double* vz = fields_.vz_pred.data();
+    const double h_seen = 1.0 / fields_.seen_h_inv[i];
+    const ForceParticle<K> seen_i{KernelScale<K>::from_h_inv(fields_.seen_h_inv[i]),
+                                  seen_support_squared(i),
+                                  0.5 * K::gamma * h_seen,
+                                  fields_.seen_pressure_term[i],
+                                  fields_.seen_rho[i],
+                                  fields_.seen_c[i],
+                                  fields_.seen_balsara[i]};
+    const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
+    const double step = static_cast<double>(step_i);
+    const DissipationParticle now_d =
+        sphenix_ ? dissipation_particle_of(i) : DissipationParticle{};
+    const DissipationParticle seen_d{sphenix_ ? fields_.seen_alpha_visc[i] : 0.0,
+                                     sphenix_ ? fields_.seen_alpha_diff[i] : 0.0, now_d.u,
+                                     fields_.seen_P[i]};
+    return gather_particle<KickCorrection>(
+        tree_, leaf, i, positions(), reach, extents,
+        [&](std::size_t, std::size_t j, const PairSeparation& s) {
+          // Only a neighbour whose steps end now tiles i's step (one woken earlier may have
+          // a shorter step that runs on: it is left out).
+          const double step_j = static_cast<double>(fields_.ti_end[j] - fields_.ti_begin[j]);
+          const double stale = is_active(j) ? 1.0 - std::min(1.0, step_j / step) : 0.0;
+          const RelativeVelocity v{vxi - vx[j], vyi - vy[j], vzi - vz[j]};
+          const ForceParticle<K> pj = force_particle_of(j);
+          ForceIncrement f_now, f_seen;
+          if constexpr (with_switches) {
+            const DissipationParticle dj = dissipation_particle_of(j);
+            f_now = sphenix_force_pair<K>(s, now_i, now_d, pj, dj, m[j], v, visc_.beta).force;
+            f_seen =
+                sphenix_force_pair<K>(s, seen_i, seen_d, pj, dj, m[j], v, visc_.beta).force;
+          } else {
+            f_now = force_pair<K>(s, now_i, pj, m[j], v, visc_);
+            f_seen = force_pair<K>(s, seen_i, pj, m[j], v, visc_);
+          }
+          // j == i (r = 0) adds nothing to either.
+          return KickCorrection{stale * (f_seen.ax - f_now.ax), stale * (f_seen.ay - f_now.ay),
+                                stale * (f_seen.az - f_now.az),
+                                stale * (f_seen.du_dt - f_now.du_dt)};
+        });
   }
 
   // After the second half kick: nothing may be NaN, infinite, or a negative energy.
@@ -1127,9 +1282,9 @@ class SphSolverImpl final : public HydroSolver {
   // wake_up_bins_ above the new bin b of an active neighbour ends its step at the neighbour's
   // next step end, now + 2^b, instead of its own later end. (With wake_up_bins_ = 1 rather
   // than limiter_bins_ = 2 the 64^3 Sedov blast's L1_rho is 0.2098 instead of 0.2112 (one
-  // global step: 0.2090) and its largest total-energy error 1.3e-3 instead of 1.9e-3, for 9 %
-  // more updates; waking at 0 would change nothing, since bins nest: a particle one bin above
-  // b ends its step by now + 2^b anyway. docs/accuracy.md.) Its first half kick was for the
+  // global step: 0.2090) and its largest total-energy error 1.3e-3 instead of 1.9e-3 with
+  // the plain kick, for 9 % more updates; waking at 0 would change nothing, since bins nest:
+  // a particle one bin above b ends its step by now + 2^b anyway. docs/accuracy.md.) Its first half kick was for the
   // longer step, so v and u are corrected by a (dt_new - dt_old)/2; the part of the step
   // already drifted used the old half-step velocity, so the position owes dv (now - t_begin),
   // which its next drift adds.
@@ -1270,6 +1425,9 @@ class SphSolverImpl final : public HydroSolver {
   std::vector<double> rebuild_radius_;
   std::vector<std::size_t> rebuild_order_;
   std::vector<std::uint8_t> cell_active_, cell_needed_, leaf_active_;
+  // Per leaf, the shortest step (ticks) among its active particles (written by the ghost of
+  // its cell; read with leaf_active_): the neighbour-consistent kick's search.
+  std::vector<double> leaf_shortest_step_;
   std::vector<int> leaf_min_new_bin_;  // written by the time-step task of the leaf's cell
   std::vector<std::int32_t> active_cells_, needed_cells_;
   ViscosityParameters visc_;
@@ -1281,6 +1439,7 @@ class SphSolverImpl final : public HydroSolver {
   bool limiter_ = true;
   int limiter_bins_ = 2;  // the largest bin difference between neighbours
   int wake_up_bins_ = 1;  // a sleeping particle further above an active one's new bin wakes
+  bool consistent_kick_ = false;  // the neighbour-consistent second half kick
   IntegerTime now_ = 0, next_end_ = 0;
   int local_rank_ = 0;  // every cell is local until the MPI layer partitions them
   bool force_rebuild_ = false;

@@ -21,6 +21,10 @@ struct TimeSteppingSettings {
   // A sleeping particle more than wake_up_bins above an active neighbour's new bin is woken
   // (log2 of TimeIntegration:time_step_limiter_wake_up_ratio; at most limiter_bins).
   int wake_up_bins = 1;
+  // Individual steps: the second half kick takes each pair with a neighbour of shorter step
+  // with the particle's own factors as that neighbour read them (TimeIntegration:
+  // neighbour_consistent_kick).
+  bool neighbour_consistent_kick = true;
 };
 
 // What the last step did.

@@ -43,11 +43,12 @@ kestrel_scene_test(sod_3d_perturbed SodShock_3D "--ic=--nx 24 --lattice perturbe
   --max L1_rho=0.044 --max L1_v=0.097 --max L1_P=0.058 --max L1_u=0.086)
 
 # ---- Sedov blast 3D: --n 24 (13824 particles), t = 0.05 --------------------------------------
-# Individual time steps with the limiter and the SPHENIX scheme (the defaults). Energy -2.5e-4
-# (+4.1e-4 with TimeIntegration:time_step_limiter_wake_up_ratio: 4, SWIFT's wake-up).
+# Individual time steps with the limiter, the neighbour-consistent kick and the SPHENIX scheme
+# (the defaults). Energy -3.2e-4 (-2.5e-4 without the consistent kick, +4.1e-4 also with
+# TimeIntegration:time_step_limiter_wake_up_ratio: 4, SWIFT's wake-up).
 kestrel_scene_test(sedov_3d SedovBlast_3D "--ic=--n 24" --threads 1
   --max L1_rho=0.36 --max L1_v=0.41 --max L1_P=0.83 --min peak_density=1.4
-  --abs-max shock_radius_error=0.036 --abs-max energy_change=3.1e-4)
+  --abs-max shock_radius_error=0.036 --abs-max energy_change=4.0e-4)
 # The same with one global step: the same accuracy, for several times the particle updates.
 kestrel_scene_test(sedov_3d_global_step SedovBlast_3D "--ic=--n 24" --threads 1
   -P TimeIntegration:global_time_step:1
@@ -58,11 +59,17 @@ kestrel_scene_test(sedov_3d_global_step SedovBlast_3D "--ic=--n 24" --threads 1
 kestrel_scene_test(sedov_3d_classic SedovBlast_3D "--ic=--n 24" --threads 1
   -P SPH:scheme:classic
   --max L1_rho=0.39 --max L1_v=0.46 --max L1_P=1.0 --min peak_density=1.7
-  --abs-max shock_radius_error=0.11 --abs-max energy_change=9.9e-4)
+  --abs-max shock_radius_error=0.11 --abs-max energy_change=8.8e-4)
 # Without the limiter the shock runs into sleeping particles: total energy is not conserved
-# (+34 % measured). The bound is a lower one: the test shows that the limiter matters.
+# (+4.0 % measured, against -3.2e-4 with it). The bound is a lower one: the test shows that the
+# limiter matters.
 kestrel_scene_test(sedov_3d_no_limiter SedovBlast_3D "--ic=--n 24" --threads 1
-  -P TimeIntegration:time_step_limiter:0 --min energy_change=0.1)
+  -P TimeIntegration:time_step_limiter:0 --min energy_change=0.032)
+# The same without the neighbour-consistent kick: +32 %. The sleeping particles' own pair terms
+# are what the limiter's absence breaks most; the test shows that the consistent kick matters.
+kestrel_scene_test(sedov_3d_no_limiter_plain_kick SedovBlast_3D "--ic=--n 24" --threads 1
+  -P TimeIntegration:time_step_limiter:0 -P TimeIntegration:neighbour_consistent_kick:0
+  --min energy_change=0.26)
 
 # ---- Gresho vortex 2D: --n 48 (2304 particles), to t = 0.5 -----------------------------------
 kestrel_scene_test(gresho_2d GreshoVortex_2D "--ic=--n 48" --threads 1
@@ -93,7 +100,7 @@ kestrel_scene_test(hernquist_3d HernquistSphere_3D "--ic=--n 2000" --threads 1
   --max lagrangian_max_drift=0.22 --min virial_ratio_final=0.80 --max virial_ratio_final=1.25)
 # Evrard collapse, --n 16 (2176 particles), t = 0 to 3: SPH and self-gravity in one run.
 kestrel_scene_test(evrard_3d EvrardCollapse_3D "--ic=--n 16" --threads 2
-  --abs-max energy_change=4.8e-4 --max energy_max_change=1.3e-3 --min E_int_max=0.97
+  --abs-max energy_change=2.6e-4 --max energy_max_change=1.0e-3 --min E_int_max=0.97
   --min time_max_E_int=0.98 --max time_max_E_int=1.54 --max L1_log_rho=0.20)
 set_tests_properties(scene_evrard_3d PROPERTIES PROCESSORS 2)
 endif()

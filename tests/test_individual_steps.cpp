@@ -76,20 +76,24 @@ double now_of(const HydroSolver& solver, const SphSolverSettings& s) {
 // image at the positions and velocities of `g` (the state predicted to now), with the
 // solver's own smoothing lengths `h` and density-loop results (for inactive partners: those of
 // their last density loop, which the solver uses by design).
+// With `ended_step` (each particle's step in ticks before the step: for the active ones the
+// step that ended), also the neighbour-consistent kick's correction of the second half kick:
+// sum over the active j of (1 - min(1, step_j / step_i)) (F(i as its neighbours saw it, j) -
+// F(i now, j)).
 struct Reference {
   std::vector<double> rho, ax, ay, az, du_dt;
+  std::vector<double> kick_ax, kick_ay, kick_az, kick_du_dt;
 };
 
 Reference brute_force_active(const GasParticles& g, const std::vector<double>& h,
                              const SphFields& f, const std::vector<char>& active,
-                             const SphSolverSettings& s) {
+                             const SphSolverSettings& s,
+                             const std::vector<IntegerTime>& ended_step = {}) {
   const std::size_t n = g.size();
   Reference r;
-  r.rho.assign(n, 0.0);
-  r.ax.assign(n, 0.0);
-  r.ay.assign(n, 0.0);
-  r.az.assign(n, 0.0);
-  r.du_dt.assign(n, 0.0);
+  for (auto* a : {&r.rho, &r.ax, &r.ay, &r.az, &r.du_dt, &r.kick_ax, &r.kick_ay, &r.kick_az,
+                  &r.kick_du_dt})
+    a->assign(n, 0.0);
   const ViscosityParameters visc{s.sph.viscosity_alpha, s.sph.viscosity_beta};
   auto fp = [&](std::size_t i) {
     return force_particle<Kernel>(h[i], f.rho[i], f.P[i], f.omega[i], f.c[i], f.balsara[i]);
@@ -103,8 +107,17 @@ Reference brute_force_active(const GasParticles& g, const std::vector<double>& h
     if (!active[i]) continue;
     const double H = Kernel::gamma * h[i];
     DensityIncrement d{};
-    ForceIncrement a{};
+    ForceIncrement a{}, kick{};
     const auto pi = fp(i);
+    const bool correct = !ended_step.empty() && ended_step[i] > 0;
+    const double seen_h = correct ? 1.0 / f.seen_h_inv[i] : h[i];
+    const ForceParticle<Kernel> seen{KernelScale<Kernel>::from_h(seen_h),
+                                     Kernel::gamma * Kernel::gamma * seen_h * seen_h,
+                                     0.5 * Kernel::gamma * seen_h,
+                                     correct ? f.seen_pressure_term[i] : 0.0,
+                                     correct ? f.seen_rho[i] : 0.0,
+                                     correct ? f.seen_c[i] : 0.0,
+                                     correct ? f.seen_balsara[i] : 0.0};
     for (int sx = -1; sx <= 1; ++sx)
       for (int sy = -1; sy <= 1; ++sy)
         for (int sz = -1; sz <= 1; ++sz)
@@ -115,13 +128,29 @@ Reference brute_force_active(const GasParticles& g, const std::vector<double>& h
             const RelativeVelocity v{vx(i) - vx(j), vy(i) - vy(j), vz(i) - vz(j)};
             accumulate(d, density_pair<Kernel>(sep, KernelScale<Kernel>::from_h(h[i]), H * H,
                                                g.mass[j], v));
-            accumulate(a, force_pair<Kernel>(sep, pi, fp(j), g.mass[j], v, visc));
+            const ForceIncrement now = force_pair<Kernel>(sep, pi, fp(j), g.mass[j], v, visc);
+            accumulate(a, now);
+            if (correct) {
+              const double stale =
+                  active[j] ? 1.0 - std::min(1.0, static_cast<double>(ended_step[j]) /
+                                                      static_cast<double>(ended_step[i]))
+                            : 0.0;
+              const ForceIncrement then = force_pair<Kernel>(sep, seen, fp(j), g.mass[j], v, visc);
+              kick.ax += stale * (then.ax - now.ax);
+              kick.ay += stale * (then.ay - now.ay);
+              kick.az += stale * (then.az - now.az);
+              kick.du_dt += stale * (then.du_dt - now.du_dt);
+            }
           }
     r.rho[i] = d.rho;
     r.ax[i] = a.ax;
     r.ay[i] = a.ay;
     r.az[i] = a.az;
     r.du_dt[i] = a.du_dt;
+    r.kick_ax[i] = kick.ax;
+    r.kick_ay[i] = kick.ay;
+    r.kick_az[i] = kick.az;
+    r.kick_du_dt[i] = kick.du_dt;
   }
   return r;
 }
@@ -153,25 +182,29 @@ TEST(IndividualSteps, PopulationsStepInTheirOwnBinsAndActiveStepsMatchBruteForce
   std::printf("bins: hot %d..%d, cold %d..%d\n", hot_lo, hot_hi, cold_lo, cold_hi);
   EXPECT_LE(hot_hi + 2, cold_hi);  // the cold far side steps at least 4 times longer
 
-  int checked_with_cold_active = 0, steps = 0;
+  int checked_with_cold_active = 0, steps = 0, corrected = 0;
   std::uint64_t updates = 0;
   while (checked_with_cold_active < 2 && steps < 100) {
     // What should happen, by particle ID.
     std::map<std::uint64_t, bool> will_be_active, slow;
     std::map<std::uint64_t, std::array<double, 4>> kicked;
+    std::map<std::uint64_t, IntegerTime> step_before;
     const IntegerTime next = solver->next_end();
     for (std::size_t i = 0; i < gas.size(); ++i) {
       will_be_active[gas.id[i]] = f.ti_end[i] == next;
+      step_before[gas.id[i]] = f.ti_end[i] - f.ti_begin[i];
       slow[gas.id[i]] = f.time_bin[i] >= hot_hi + 2;
       kicked[gas.id[i]] = {gas.vx[i], gas.vy[i], gas.vz[i], gas.u[i]};
     }
     solver->step(++steps);
     ASSERT_EQ(solver->current_time(), next);
     std::vector<char> active(gas.size());
+    std::vector<IntegerTime> ended_step(gas.size());
     bool cold_active = false;
     std::uint64_t n_active = 0;
     for (std::size_t i = 0; i < gas.size(); ++i) {
       active[i] = will_be_active.at(gas.id[i]);
+      ended_step[i] = step_before.at(gas.id[i]);
       n_active += active[i] ? 1 : 0;
       if (active[i]) {
         ASSERT_EQ(f.ti_begin[i], next) << "particle " << gas.id[i];
@@ -192,7 +225,7 @@ TEST(IndividualSteps, PopulationsStepInTheirOwnBinsAndActiveStepsMatchBruteForce
     if (steps == 1 || cold_active) {
       GasParticles now;
       solver->predict(now_of(*solver, s), now, nullptr);
-      const Reference r = brute_force_active(now, gas.h, f, active, s);
+      const Reference r = brute_force_active(now, gas.h, f, active, s, ended_step);
       double a_scale = 0, du_scale = 0;
       for (std::size_t i = 0; i < gas.size(); ++i) {
         a_scale = std::max({a_scale, std::abs(r.ax[i]), std::abs(r.ay[i]), std::abs(r.az[i])});
@@ -205,6 +238,15 @@ TEST(IndividualSteps, PopulationsStepInTheirOwnBinsAndActiveStepsMatchBruteForce
         ASSERT_NEAR(f.ay[i], r.ay[i], 1e-11 * a_scale) << "step " << steps << " ID " << gas.id[i];
         ASSERT_NEAR(f.az[i], r.az[i], 1e-11 * a_scale) << "step " << steps << " ID " << gas.id[i];
         ASSERT_NEAR(f.du_dt[i], r.du_dt[i], 1e-11 * du_scale) << "step " << steps << " ID " << gas.id[i];
+        // The neighbour-consistent kick's correction (zero where no neighbour has a shorter
+        // step, and on the first step).
+        ASSERT_NEAR(f.kick_correction_ax[i], r.kick_ax[i], 1e-11 * a_scale) << "step " << steps << " ID " << gas.id[i];
+        ASSERT_NEAR(f.kick_correction_ay[i], r.kick_ay[i], 1e-11 * a_scale) << "step " << steps << " ID " << gas.id[i];
+        ASSERT_NEAR(f.kick_correction_az[i], r.kick_az[i], 1e-11 * a_scale) << "step " << steps << " ID " << gas.id[i];
+        ASSERT_NEAR(f.kick_correction_du_dt[i], r.kick_du_dt[i], 1e-11 * du_scale) << "step " << steps << " ID " << gas.id[i];
+        const double k = std::max({std::abs(r.kick_ax[i]), std::abs(r.kick_ay[i]),
+                                   std::abs(r.kick_az[i])});
+        if (k > 1e-6 * a_scale) ++corrected;
       }
       if (cold_active) ++checked_with_cold_active;
     }
@@ -212,6 +254,10 @@ TEST(IndividualSteps, PopulationsStepInTheirOwnBinsAndActiveStepsMatchBruteForce
   // The slow particles' first step ends at 2^(hot bin + 2 or more); the expansion of the hot
   // half then shortens most of their steps.
   EXPECT_GE(checked_with_cold_active, 1);
+  // Cold particles next to the hot ones step longer than their hot neighbours: their second
+  // half kicks are corrected.
+  std::printf("%d second half kicks corrected in the checked steps\n", corrected);
+  EXPECT_GT(corrected, 0);
   // The hot half steps every time, the cold half rarely: well under N x steps.
   const double fraction =
       static_cast<double>(updates) / (static_cast<double>(steps) * static_cast<double>(gas.size()));

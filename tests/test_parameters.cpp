@@ -102,6 +102,10 @@ TEST_F(ParameterFileTest, ReadsSwiftHydroTestFile) {
   const RunParameters swift_limiter = read_parameters(write(replace(
       swift_sod, "time_end:   0.2", "time_end: 0.2\n  time_step_limiter_wake_up_ratio: 4")));
   EXPECT_EQ(swift_limiter.time_integration.time_step_limiter_wake_up_ratio, 4);
+  EXPECT_TRUE(p.time_integration.neighbour_consistent_kick);  // default
+  const RunParameters plain_kick = read_parameters(write(replace(
+      swift_sod, "time_end:   0.2", "time_end: 0.2\n  neighbour_consistent_kick: false")));
+  EXPECT_FALSE(plain_kick.time_integration.neighbour_consistent_kick);
   EXPECT_EQ(p.statistics.energy_file_name, "statistics");
 }
 

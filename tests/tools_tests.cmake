@@ -73,3 +73,15 @@ add_test(NAME tools_bench_smoke
 set_tests_properties(tools_bench_smoke PROPERTIES LABELS tools TIMEOUT 120
                      ENVIRONMENT "${kestrel_tools_env}"
                      PASS_REGULAR_EXPRESSION "\"benchmark\": \"sod3d\"")
+
+# ---- Sedov: individual against global steps, with the energy-matched global run (16^3) ------
+# examples/SedovBlast_3D/compare_time_steps.py end to end; it warns when the matched run misses
+# the individual-step run's end energy.
+add_test(NAME tools_sedov_compare_time_steps
+         COMMAND ${KESTREL_PYTHON} ${PROJECT_SOURCE_DIR}/examples/SedovBlast_3D/compare_time_steps.py
+                 --n 16 --threads 2 --no-variants --energy-matched
+                 --kestrel $<TARGET_FILE:kestrel> --work-dir ${kestrel_tools_dir}/sedov_compare)
+set_tests_properties(tools_sedov_compare_time_steps PROPERTIES LABELS tools TIMEOUT 180
+                     ENVIRONMENT "${kestrel_tools_env}"
+                     PASS_REGULAR_EXPRESSION "global step with blast energy [0-9.]+: ends at"
+                     FAIL_REGULAR_EXPRESSION "warning|Traceback")

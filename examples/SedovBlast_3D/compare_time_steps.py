@@ -210,6 +210,12 @@ def main():
         print(f"global step with blast energy {m['blast_energy']:.6f}: ends at E_tot - 1 = "
               f"{m['energy_end_minus_1']:+.2e} (individual {ind['energy_end_minus_1']:+.2e}), "
               f"L1_rho {m['L1_rho']:.5f} against the individual run's {ind['L1_rho']:.5f}")
+        glob = next(r for r in runs if r["run"] == "global")
+        gap = abs(ind["energy_end_minus_1"] - glob["energy_end_minus_1"])
+        if abs(m["energy_end_minus_1"] - ind["energy_end_minus_1"]) > 0.1 * gap:
+            print("warning: the matched run missed the individual run's end energy by more "
+                  "than a tenth of the gap it was to close (the global step's relative energy "
+                  "change depends on the blast energy more than assumed)")
     with open(os.path.join(work, "compare_time_steps.json"), "w") as f:
         json.dump(runs, f, indent=1)
     plot(runs, os.path.join(work, "sedov_time_steps.png"))

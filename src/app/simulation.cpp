@@ -159,6 +159,7 @@ void Simulation::prepare_gas() {
   s.time.limiter_bins = std::countr_zero(static_cast<unsigned>(ti.time_step_limiter_ratio));
   s.time.wake_up_bins =
       std::countr_zero(static_cast<unsigned>(ti.time_step_limiter_wake_up_ratio));
+  s.time.neighbour_consistent_kick = ti.neighbour_consistent_kick;
   s.u_min = sph.minimal_temperature > 0.0 ? u_of_temperature(sph.minimal_temperature) : 0.0;
   const auto& ph = params_.physics;
   s.gravity.on = ph.self_gravity || ph.external_potential != ExternalPotentialChoice::none;

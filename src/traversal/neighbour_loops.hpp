@@ -42,6 +42,9 @@ struct LeafExtents {
   const BoundingBox* box;
   const double* max_reach_squared = nullptr;  // per leaf, for symmetric interactions
   const std::uint8_t* visit = nullptr;  // per leaf, if given: only leaves marked non-zero
+  // Per leaf, if given: only leaves whose key is below visit_below (and marked by `visit`).
+  const double* visit_key = nullptr;
+  double visit_below = 0;
 };
 
 // The particles j of [begin, end) within reach of the point (sx, sy, sz) (i's position
@@ -208,7 +211,7 @@ class LaneSums {
 
 // The leaves of `leaf`'s neighbour list that particle i may reach: f(sx, sy, sz, other) for
 // each, (sx, sy, sz) being i's position relative to that leaf's periodic image. A leaf is
-// skipped when `visit` leaves it out, or when its current box is at least
+// skipped when `visit` or `visit_key` leaves it out, or when its current box is at least
 // max(reach_squared_i, the leaf's largest reach squared) away (symmetric interactions) or
 // reach_squared_i away (one-sided ones).
 template <class F>
@@ -219,6 +222,7 @@ inline void for_each_leaf_in_reach(const CellTree& tree, const Leaf& leaf, std::
   const auto leaves = tree.leaves();
   for (const LeafNeighbour& nb : tree.leaf_neighbours(leaf)) {
     if (extents.visit && !extents.visit[nb.leaf]) continue;
+    if (extents.visit_key && !(extents.visit_key[nb.leaf] < extents.visit_below)) continue;
     const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
     const double leaf_limit =
         extents.max_reach_squared

@@ -56,6 +56,15 @@ struct SphFields {
   // the total), and the particle's index in the initial conditions (the gravity solver's key).
   std::vector<double> gravity_ax, gravity_ay, gravity_az;
   std::vector<std::uint32_t> ic_index;
+  // The neighbour-consistent kick (allocated only with individual steps and
+  // TimeIntegration:neighbour_consistent_kick; empty otherwise): the particle's own force
+  // factors as its neighbours read them during the step that ends (those of its previous
+  // density loop, saved by its drift when the step ends), and the correction of its second
+  // half kick that the force loop finds from them (docs/physics.md).
+  std::vector<double> seen_h_inv, seen_pressure_term, seen_rho, seen_c, seen_balsara, seen_P,
+      seen_alpha_visc, seen_alpha_diff;
+  std::vector<double> kick_correction_ax, kick_correction_ay, kick_correction_az,
+      kick_correction_du_dt;
 
   template <class F>
   void for_each_array(F&& f) {
@@ -65,6 +74,7 @@ struct SphFields {
     f(pending_dx); f(pending_dy); f(pending_dz);
     for_each_switch_array(f);
     for_each_gravity_array(f);
+    for_each_kick_array(f);
   }
   template <class F>
   void for_each_switch_array(F&& f) {
@@ -74,15 +84,25 @@ struct SphFields {
   void for_each_gravity_array(F&& f) {
     f(gravity_ax); f(gravity_ay); f(gravity_az); f(ic_index);
   }
+  template <class F>
+  void for_each_kick_array(F&& f) {
+    f(seen_h_inv); f(seen_pressure_term); f(seen_rho); f(seen_c); f(seen_balsara); f(seen_P);
+    f(seen_alpha_visc); f(seen_alpha_diff);
+    f(kick_correction_ax); f(kick_correction_ay); f(kick_correction_az);
+    f(kick_correction_du_dt);
+  }
   // Every array, the SPHENIX switches only `with_switches`, the gravity arrays only
-  // `with_gravity`.
-  void resize(std::size_t n, bool with_switches = false, bool with_gravity = false) {
+  // `with_gravity`, the neighbour-consistent kick's only `with_consistent_kick`.
+  void resize(std::size_t n, bool with_switches = false, bool with_gravity = false,
+              bool with_consistent_kick = false) {
     for_each_array([n](auto& a) { a.resize(n); });
     if (!with_switches) for_each_switch_array([](auto& a) { a = {}; });
     if (!with_gravity) for_each_gravity_array([](auto& a) { a = {}; });
+    if (!with_consistent_kick) for_each_kick_array([](auto& a) { a = {}; });
   }
   bool has_switches() const { return !alpha_visc.empty(); }
   bool has_gravity() const { return !gravity_ax.empty(); }
+  bool has_consistent_kick() const { return !seen_h_inv.empty(); }
   std::size_t size() const { return rho.size(); }
 };
 

@@ -81,7 +81,7 @@ add_test(NAME tools_sedov_compare_time_steps
          COMMAND ${KESTREL_PYTHON} ${PROJECT_SOURCE_DIR}/examples/SedovBlast_3D/compare_time_steps.py
                  --n 16 --threads 2 --no-variants --energy-matched
                  --kestrel $<TARGET_FILE:kestrel> --work-dir ${kestrel_tools_dir}/sedov_compare)
-set_tests_properties(tools_sedov_compare_time_steps PROPERTIES LABELS tools TIMEOUT 180
+set_tests_properties(tools_sedov_compare_time_steps PROPERTIES LABELS tools TIMEOUT 180 PROCESSORS 2
                      ENVIRONMENT "${kestrel_tools_env}"
                      PASS_REGULAR_EXPRESSION "global step with blast energy [0-9.]+: ends at"
                      FAIL_REGULAR_EXPRESSION "warning|Traceback")

@@ -102,7 +102,6 @@ struct SphFields {
   }
   bool has_switches() const { return !alpha_visc.empty(); }
   bool has_gravity() const { return !gravity_ax.empty(); }
-  bool has_consistent_kick() const { return !seen_h_inv.empty(); }
   std::size_t size() const { return rho.size(); }
 };
 

@@ -36,7 +36,7 @@ struct TimeIntegrationParameters {
   // With individual steps, a particle's second half kick takes each pair with a neighbour of
   // shorter step as that neighbour took it during the step (docs/physics.md, "Neighbour-
   // consistent kick"): at 128^3 the Sedov blast's largest energy error 8.4e-4 instead of
-  // 2.5e-3, for 17 % more wall time at 64^3 (docs/accuracy.md, docs/performance.md).
+  // 2.5e-3, for 13 % more wall time at 64^3 (docs/accuracy.md, docs/performance.md).
   bool neighbour_consistent_kick = true;
   bool global_time_step = false;
 };

@@ -1184,6 +1184,7 @@ class SphSolverImpl final : public HydroSolver {
           // a shorter step that runs on: it is left out).
           const double step_j = static_cast<double>(fields_.ti_end[j] - fields_.ti_begin[j]);
           const double stale = is_active(j) ? 1.0 - std::min(1.0, step_j / step) : 0.0;
+          if (stale == 0.0) return KickCorrection{};  // most pairs: no pair forces needed
           const RelativeVelocity v{vxi - vx[j], vyi - vy[j], vzi - vz[j]};
           const ForceParticle<K> pj = force_particle_of(j);
           ForceIncrement f_now, f_seen;

@@ -91,13 +91,7 @@ struct ForceAndNeighbourSteps {
   Force force;
   double neighbour_bin_depth = 0;
   double shorter_step = 0;
-  static constexpr auto maximum_fields = [] {
-    std::array<bool, Force::maximum_fields.size() + 2> m{};
-    for (std::size_t f = 0; f < Force::maximum_fields.size(); ++f)
-      m[f] = Force::maximum_fields[f];
-    m[m.size() - 2] = m[m.size() - 1] = true;
-    return m;
-  }();
+  static constexpr auto maximum_fields = maximum_fields_with_more<Force, true, true>();
 };
 
 // The neighbour-consistent kick's correction of a particle's second half kick: acceleration
@@ -951,8 +945,9 @@ class SphSolverImpl final : public HydroSolver {
         const auto i = static_cast<std::size_t>(ii);
         if (!is_active(i)) continue;
         finish_particle(i, c);
-        shortest = std::min(shortest,
-                            static_cast<double>(fields_.ti_end[i] - fields_.ti_begin[i]));
+        if (consistent_kick_)
+          shortest = std::min(shortest,
+                              static_cast<double>(fields_.ti_end[i] - fields_.ti_begin[i]));
       }
       if (consistent_kick_) leaf_shortest_step_[l] = shortest;
       update_leaf_reach(static_cast<std::size_t>(l));
@@ -1285,10 +1280,10 @@ class SphSolverImpl final : public HydroSolver {
   // than limiter_bins_ = 2 the 64^3 Sedov blast's L1_rho is 0.2098 instead of 0.2112 (one
   // global step: 0.2090) and its largest total-energy error 1.3e-3 instead of 1.9e-3 with
   // the plain kick, for 9 % more updates; waking at 0 would change nothing, since bins nest:
-  // a particle one bin above b ends its step by now + 2^b anyway. docs/accuracy.md.) Its first half kick was for the
-  // longer step, so v and u are corrected by a (dt_new - dt_old)/2; the part of the step
-  // already drifted used the old half-step velocity, so the position owes dv (now - t_begin),
-  // which its next drift adds.
+  // a particle one bin above b ends its step by now + 2^b anyway. docs/accuracy.md.) Its
+  // first half kick was for the longer step, so v and u are corrected by a (dt_new - dt_old)/2;
+  // the part of the step already drifted used the old half-step velocity, so the position owes
+  // dv (now - t_begin), which its next drift adds.
   void limit_time_step(std::size_t c) {
     thread_local std::vector<ReachableLeaf> reachable;
     const auto cells = tree_.task_cells();

@@ -24,12 +24,14 @@ struct RelativeVelocity {
 };
 
 // The vectorised loops' Sum::maximum_fields (which fields are maxima, the others are sums)
-// for a struct made of a Base increment followed by one more field.
-template <class Base, bool extra_is_maximum>
-constexpr auto maximum_fields_with_one_more() {
-  std::array<bool, Base::maximum_fields.size() + 1> m{};
-  for (std::size_t f = 0; f < Base::maximum_fields.size(); ++f) m[f] = Base::maximum_fields[f];
-  m.back() = extra_is_maximum;
+// for a struct made of a Base increment followed by more fields, one flag each.
+template <class Base, bool... extra_are_maxima>
+constexpr auto maximum_fields_with_more() {
+  constexpr std::size_t n = Base::maximum_fields.size();
+  std::array<bool, n + sizeof...(extra_are_maxima)> m{};
+  for (std::size_t f = 0; f < n; ++f) m[f] = Base::maximum_fields[f];
+  std::size_t f = n;
+  ((m[f++] = extra_are_maxima), ...);
   return m;
 }
 
@@ -269,7 +271,7 @@ struct DissipationParticle {
 struct SphenixForceIncrement {
   ForceIncrement force;
   double alpha_visc_max = 0;  // largest viscosity alpha among the neighbours (itself included)
-  static constexpr auto maximum_fields = maximum_fields_with_one_more<ForceIncrement, true>();
+  static constexpr auto maximum_fields = maximum_fields_with_more<ForceIncrement, true>();
 };
 
 // What j adds to i. With w_ij = min(0, v_ij . x_ij / r) (approach speed, <= 0),
@@ -326,7 +328,7 @@ struct SphenixDensityIncrement {
   DensityIncrement density;
   double laplace_sum = 0;  // m_j (u_i - u_j) W'(r, h_i) / r
   static constexpr auto maximum_fields =
-      maximum_fields_with_one_more<DensityIncrement, false>();
+      maximum_fields_with_more<DensityIncrement, false>();
 };
 
 // du = u_i - u_j (predicted).

@@ -247,7 +247,7 @@ class SphSolverImpl final : public HydroSolver {
         gas.vy[i] += since_mid * fields_.ay[i];
         gas.vz[i] += since_mid * fields_.az[i];
         gas.u[i] = predicted_internal_energy(i, t);
-        gas.h[i] *= std::exp(-fields_.div_v[i] * (t - begin_time(i)) / nu);
+        gas.h[i] *= std::exp(fields_.div_v[i] * (t - begin_time(i)) / nu);
       }
     });
     if (fields) *fields = fields_;
@@ -792,9 +792,10 @@ class SphSolverImpl final : public HydroSolver {
         if (!is_active(i)) continue;
         if (consistent_kick_) save_seen_factors(i);
         // h of a particle starting its density loop follows the volume since its last one,
-        // d ln h / dt = -(div v)/nu, as the start of the ghost's iteration. Within 5 % of the
-        // leaf's planned radius (the ghost may want more) the tree is due for a rebuild.
-        const double h_free = gas_.h[i] * std::exp(-fields_.div_v[i] * (t - begin_time(i)) / nu);
+        // d ln h / dt = (div v)/nu (rho ~ h^-nu, d ln rho / dt = -div v), as the start of the
+        // ghost's iteration (tested: DriftedSmoothingLengthFollowsTheVolumeChange). Within 5 %
+        // of the leaf's planned radius (the ghost may want more) the tree is due for a rebuild.
+        const double h_free = gas_.h[i] * std::exp(fields_.div_v[i] * (t - begin_time(i)) / nu);
         gas_.h[i] = std::min(h_free, cap);
         if (1.05 * h_free > cap) report.tree_limited = true;
       }

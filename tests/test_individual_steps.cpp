@@ -333,6 +333,37 @@ TEST(IndividualSteps, BitwiseIdenticalForOneAndTwoThreads) {
   test_support::expect_same_gas(one, two);
 }
 
+// A smooth compression and expansion wave, v_x = A sin(2 pi x), global steps: between density
+// loops a particle's h follows its volume, d ln h / dt = (div v) / nu (h ~ rho^(-1/nu)), and
+// that drifted h, which predict() reports and the density loop starts from, is much closer to
+// the h that loop converges to than the h of the loop before. With the sign of the drift
+// wrong (it was, until 2026-12-18) the drifted h is off by about twice the change (ratio 2).
+TEST(IndividualSteps, DriftedSmoothingLengthFollowsTheVolumeChange) {
+  GasParticles gas = two_temperature_box(12, 1.0, 1.0);
+  constexpr double pi = 3.14159265358979323846;
+  for (std::size_t i = 0; i < gas.size(); ++i) gas.vx[i] = 0.3 * std::sin(2.0 * pi * gas.x[i]);
+  SphSolverSettings s = box_settings(false, 16);
+  s.time.global_time_step = true;
+  auto solver = make_sph_solver(gas, s);
+  solver->initialise();
+  double drifted_error = 0, change = 0;
+  for (int step = 1; step <= 5; ++step) {
+    const std::vector<double> h_before = gas.h;
+    GasParticles drifted;
+    solver->predict(s.time.timeline.physical_time(solver->next_end()), drifted, nullptr);
+    solver->step(step);
+    for (std::size_t i = 0; i < gas.size(); ++i) {
+      drifted_error += std::abs(std::log(drifted.h[i] / gas.h[i]));
+      change += std::abs(std::log(h_before[i] / gas.h[i]));
+    }
+  }
+  const double samples = 5.0 * static_cast<double>(gas.size());
+  std::printf("mean |ln h change| per step %.3e, of the drifted h %.3e (ratio %.3f)\n",
+              change / samples, drifted_error / samples, drifted_error / change);
+  EXPECT_GT(change / samples, 1e-3);  // the wave moves h measurably
+  EXPECT_LT(drifted_error, 0.1 * change);
+}
+
 // What another solver that follows the gas (gravity) is told: after the first call (every
 // particle) only the particles whose trajectory changed. A follower that keeps each particle's
 // last reported position and drift velocity and moves it on that straight line must find every

@@ -247,7 +247,7 @@ class SphSolverImpl final : public HydroSolver {
         gas.vy[i] += since_mid * fields_.ay[i];
         gas.vz[i] += since_mid * fields_.az[i];
         gas.u[i] = predicted_internal_energy(i, t);
-        gas.h[i] *= std::exp(fields_.div_v[i] * (t - begin_time(i)) / nu);
+        gas.h[i] = drifted_h(i, t);
       }
     });
     if (fields) *fields = fields_;
@@ -317,6 +317,17 @@ class SphSolverImpl final : public HydroSolver {
   // After the time-step task: the particles that were active start a step at now_.
   bool was_active(std::size_t i) const { return fields_.ti_begin[i] == now_; }
   double begin_time(std::size_t i) const { return timeline_.physical_time(fields_.ti_begin[i]); }
+  // The h of particle i at time t after its last density loop: its volume's change, d ln h/dt
+  // = (div v)/nu (rho ~ h^-nu, d ln rho/dt = -div v), with div v changing at the rate measured
+  // between its last two density loops (second order in t - t_0). The density loop starts its
+  // Newton iteration there; predict() reports it for sleeping particles. In the 64^3 Sedov
+  // blast 71 % of the density passes then converge at the first sum, 52 % to first order
+  // (docs/physics.md; tested: DriftedSmoothingLengthFollowsTheVolumeChange).
+  double drifted_h(std::size_t i, double t) const {
+    const double tau = t - begin_time(i);
+    return gas_.h[i] *
+           std::exp((fields_.div_v[i] + 0.5 * fields_.div_v_rate[i] * tau) * tau / nu);
+  }
   double mid_time(std::size_t i) const {
     return 0.5 * (timeline_.physical_time(fields_.ti_begin[i]) +
                   timeline_.physical_time(fields_.ti_end[i]));
@@ -791,11 +802,10 @@ class SphSolverImpl final : public HydroSolver {
         if (fields_.drift_since_rebuild[i] > leaf.drift_allowed) report.tree_limited = true;
         if (!is_active(i)) continue;
         if (consistent_kick_) save_seen_factors(i);
-        // h of a particle starting its density loop follows the volume since its last one,
-        // d ln h / dt = (div v)/nu (rho ~ h^-nu, d ln rho / dt = -div v), as the start of the
-        // ghost's iteration (tested: DriftedSmoothingLengthFollowsTheVolumeChange). Within 5 %
-        // of the leaf's planned radius (the ghost may want more) the tree is due for a rebuild.
-        const double h_free = gas_.h[i] * std::exp(fields_.div_v[i] * (t - begin_time(i)) / nu);
+        // h of a particle starting its density loop follows the volume since its last one
+        // (drifted_h), as the start of the ghost's iteration. Within 5 % of the leaf's planned
+        // radius (the ghost may want more) the tree is due for a rebuild.
+        const double h_free = drifted_h(i, t);
         gas_.h[i] = std::min(h_free, cap);
         if (1.05 * h_free > cap) report.tree_limited = true;
       }
@@ -989,6 +999,11 @@ class SphSolverImpl final : public HydroSolver {
                                               0.5 * K::gamma * h)
                              : 1.0;
     if (sphenix_) update_switches(i);
+    const double since_last_loop = timeline_.physical_time(now_) - begin_time(i);
+    fields_.div_v_rate[i] =
+        since_last_loop > 0.0 ? (fields_.div_v[i] - fields_.div_v_previous[i]) / since_last_loop
+                              : 0.0;
+    fields_.div_v_previous[i] = fields_.div_v[i];
     fields_.pressure_term[i] = fields_.P[i] / (omega * rho * rho);
     fields_.support_squared[i] = K::gamma * K::gamma * h * h;
     fields_.h_inv[i] = 1.0 / h;
@@ -1010,7 +1025,6 @@ class SphSolverImpl final : public HydroSolver {
     fields_.alpha_visc[i] = updated_viscosity_alpha(fields_.alpha_visc[i], fields_.div_v[i],
                                                     fields_.div_v_previous[i], dt, H, c,
                                                     switches_);
-    fields_.div_v_previous[i] = fields_.div_v[i];
     fields_.laplace_u[i] *= 2.0 / fields_.rho[i];
     fields_.alpha_diff[i] = updated_diffusion_alpha(
         fields_.alpha_diff[i], fields_.laplace_u[i], fields_.u_pred[i], dt, H,

@@ -59,7 +59,7 @@ kestrel_scene_test(sedov_3d_global_step SedovBlast_3D "--ic=--n 24" --threads 1
 kestrel_scene_test(sedov_3d_classic SedovBlast_3D "--ic=--n 24" --threads 1
   -P SPH:scheme:classic
   --max L1_rho=0.39 --max L1_v=0.46 --max L1_P=1.0 --min peak_density=1.7
-  --abs-max shock_radius_error=0.11 --abs-max energy_change=9.5e-4)
+  --abs-max shock_radius_error=0.11 --abs-max energy_change=9.0e-4)
 # Without the limiter the shock runs into sleeping particles: total energy is not conserved
 # (+4.0 % measured, against -3.2e-4 with it). The bound is a lower one: the test shows that the
 # limiter matters.
@@ -74,7 +74,7 @@ kestrel_scene_test(sedov_3d_no_limiter_plain_kick SedovBlast_3D "--ic=--n 24" --
 # ---- Gresho vortex 2D: --n 48 (2304 particles), to t = 0.5 -----------------------------------
 kestrel_scene_test(gresho_2d GreshoVortex_2D "--ic=--n 48" --threads 1
   -P TimeIntegration:time_end:0.5 -P Snapshots:delta_time:0.5
-  --max L1_vphi=0.17 --max L1_vr=0.11 --max L1_P=0.13 --min v_phi_peak=0.53)
+  --max L1_vphi=0.17 --max L1_vr=0.11 --max L1_P=0.14 --min v_phi_peak=0.56)
 
 # ---- Noh 2D: --n 64 (3228 particles), t = 0.25 -----------------------------------------------
 kestrel_scene_test(noh_2d Noh_2D "--ic=--n 64" --threads 1

@@ -334,10 +334,11 @@ TEST(IndividualSteps, BitwiseIdenticalForOneAndTwoThreads) {
 }
 
 // A smooth compression and expansion wave, v_x = A sin(2 pi x), global steps: between density
-// loops a particle's h follows its volume, d ln h / dt = (div v) / nu (h ~ rho^(-1/nu)), and
-// that drifted h, which predict() reports and the density loop starts from, is much closer to
-// the h that loop converges to than the h of the loop before. With the sign of the drift
-// wrong (it was, until 2026-12-18) the drifted h is off by about twice the change (ratio 2).
+// loops a particle's h follows its volume, d ln h / dt = (div v) / nu (h ~ rho^(-1/nu)), with
+// div v changing at the rate of its last two loops, and that drifted h, which predict()
+// reports and the density loop starts from, is much closer to the h that loop converges to
+// than the h of the loop before: ratio 0.004 measured (0.019 to first order in the step; 2.0
+// with the sign of the drift wrong, as it was until 2026-12-18).
 TEST(IndividualSteps, DriftedSmoothingLengthFollowsTheVolumeChange) {
   GasParticles gas = two_temperature_box(12, 1.0, 1.0);
   constexpr double pi = 3.14159265358979323846;
@@ -361,7 +362,7 @@ TEST(IndividualSteps, DriftedSmoothingLengthFollowsTheVolumeChange) {
   std::printf("mean |ln h change| per step %.3e, of the drifted h %.3e (ratio %.3f)\n",
               change / samples, drifted_error / samples, drifted_error / change);
   EXPECT_GT(change / samples, 1e-3);  // the wave moves h measurably
-  EXPECT_LT(drifted_error, 0.1 * change);
+  EXPECT_LT(drifted_error, 0.01 * change);  // fails to first order
 }
 
 // What another solver that follows the gas (gravity) is told: after the first call (every

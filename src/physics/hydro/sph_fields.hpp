@@ -29,6 +29,9 @@ struct SphFields {
   std::vector<double> pressure_term;  // P / (Omega rho^2), the force loop's per-particle factor
   std::vector<double> support_squared;  // H^2 = (gamma h)^2, the force loop's reach
   std::vector<double> h_inv;            // 1/h, so the force pairs need no division for it
+  // div v of the particle's previous density loop, and d(div v)/dt between its last two (the
+  // drift's prediction of h, and SPHENIX's viscosity switch).
+  std::vector<double> div_v_previous, div_v_rate;
   // Written by the force loop.
   std::vector<double> ax, ay, az;  // hydrodynamic acceleration
   std::vector<double> du_dt;       // d u / d t
@@ -47,7 +50,6 @@ struct SphFields {
   // The SPHENIX switches (allocated only for SPH:scheme: sphenix; empty otherwise).
   std::vector<double> alpha_visc;      // viscosity alpha (ghost)
   std::vector<double> alpha_diff;      // conduction alpha_D (ghost)
-  std::vector<double> div_v_previous;  // div v of the previous density loop (ghost)
   std::vector<double> laplace_u;       // Laplacian of u (density loop, finished by the ghost)
   std::vector<double> alpha_visc_max_neighbours;  // largest alpha among neighbours (force)
   // Gravity on the gas (allocated only when the scene has gravity; empty otherwise): the
@@ -69,7 +71,7 @@ struct SphFields {
   template <class F>
   void for_each_array(F&& f) {
     f(vx_pred); f(vy_pred); f(vz_pred); f(u_pred); f(rho); f(drho_dh); f(omega); f(div_v);
-    f(curl_v); f(neighbours); f(P); f(c); f(balsara); f(pressure_term); f(support_squared); f(h_inv); f(ax); f(ay); f(az); f(du_dt); f(v_sig); f(xsph_x); f(xsph_y); f(xsph_z);
+    f(curl_v); f(neighbours); f(P); f(c); f(balsara); f(pressure_term); f(support_squared); f(h_inv); f(div_v_previous); f(div_v_rate); f(ax); f(ay); f(az); f(du_dt); f(v_sig); f(xsph_x); f(xsph_y); f(xsph_z);
     f(drift_since_rebuild); f(ti_begin); f(ti_end); f(time_bin); f(min_neighbour_bin);
     f(pending_dx); f(pending_dy); f(pending_dz);
     for_each_switch_array(f);
@@ -78,7 +80,7 @@ struct SphFields {
   }
   template <class F>
   void for_each_switch_array(F&& f) {
-    f(alpha_visc); f(alpha_diff); f(div_v_previous); f(laplace_u); f(alpha_visc_max_neighbours);
+    f(alpha_visc); f(alpha_diff); f(laplace_u); f(alpha_visc_max_neighbours);
   }
   template <class F>
   void for_each_gravity_array(F&& f) {

@@ -317,16 +317,15 @@ class SphSolverImpl final : public HydroSolver {
   // After the time-step task: the particles that were active start a step at now_.
   bool was_active(std::size_t i) const { return fields_.ti_begin[i] == now_; }
   double begin_time(std::size_t i) const { return timeline_.physical_time(fields_.ti_begin[i]); }
-  // The h of particle i at time t after its last density loop: its volume's change, d ln h/dt
-  // = (div v)/nu (rho ~ h^-nu, d ln rho/dt = -div v), with div v changing at the rate measured
-  // between its last two density loops (second order in t - t_0). The density loop starts its
-  // Newton iteration there; predict() reports it for sleeping particles. In the 64^3 Sedov
-  // blast 71 % of the density passes then converge at the first sum, 52 % to first order
+  // The h of particle i at time t after its last density loop (drifted_log_h_change: its
+  // volume's change to second order in t - t_0). The density loop starts its Newton
+  // iteration there; predict() reports it for sleeping particles. In the 64^3 Sedov blast 71 %
+  // of the density passes then converge at the first sum, 52 % to first order
   // (docs/physics.md; tested: DriftedSmoothingLengthFollowsTheVolumeChange).
   double drifted_h(std::size_t i, double t) const {
-    const double tau = t - begin_time(i);
-    return gas_.h[i] *
-           std::exp((fields_.div_v[i] + 0.5 * fields_.div_v_rate[i] * tau) * tau / nu);
+    return gas_.h[i] * std::exp(drifted_log_h_change(fields_.div_v[i], fields_.div_v_rate[i],
+                                                     t - begin_time(i), nu,
+                                                     limits_.log_max_volume_change));
   }
   double mid_time(std::size_t i) const {
     return 0.5 * (timeline_.physical_time(fields_.ti_begin[i]) +

@@ -441,6 +441,21 @@ TEST(SmoothingLength, NewtonStepLandsOnTheRootOfAPowerLawDensity) {
   EXPECT_DOUBLE_EQ(newton_smoothing_length(h, 2.0 * target, -10.0 * target, 0.7, 1.2348, 3), 0.5);
 }
 
+// The drifted h: exact for a volume changing at a constant rate of div v (ln V = D tau +
+// R tau^2 / 2), and the second-order term held to ln(max volume change).
+TEST(SmoothingLength, DriftFollowsTheVolumeToSecondOrderWithTheRateHeld) {
+  const double L = std::log(1.4);
+  for (int nu = 1; nu <= 3; ++nu) {
+    EXPECT_DOUBLE_EQ(drifted_log_h_change(0.3, 0.0, 0.5, nu, L), 0.15 / nu);
+    EXPECT_DOUBLE_EQ(drifted_log_h_change(0.3, -0.4, 0.5, nu, L), (0.15 - 0.05) / nu);
+    EXPECT_DOUBLE_EQ(drifted_log_h_change(-2.0, 0.0, 0.1, nu, L), -0.2 / nu);
+    // A rate from a short step over a long one: the second-order term stops at ln 1.4.
+    EXPECT_DOUBLE_EQ(drifted_log_h_change(0.1, 1e3, 1.0, nu, L), (0.1 + L) / nu);
+    EXPECT_DOUBLE_EQ(drifted_log_h_change(0.1, -1e3, 1.0, nu, L), (0.1 - L) / nu);
+    EXPECT_EQ(drifted_log_h_change(5.0, 7.0, 0.0, nu, L), 0.0);
+  }
+}
+
 // The viscosity switch: alpha jumps to alpha_loc = alpha_max S / (c^2 + S) when a converging
 // flow steepens (div v falling), decays towards alpha_loc on H / (length c) otherwise, and
 // stays in [alpha_min, alpha_max].

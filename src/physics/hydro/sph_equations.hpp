@@ -103,6 +103,19 @@ inline double velocity_curl(const DensityIncrement& sum, double rho, double omeg
          (omega * rho);
 }
 
+// The change of ln h over a time tau after a particle's density loop, the Newton iteration's
+// start there: its volume's change, d ln h/dt = (div v)/nu (rho ~ h^-nu, d ln rho/dt =
+// -div v), with div v changing at div_v_rate (measured between its last two density loops).
+// The second-order term is held to at most log_max_volume_change (ln V), as much as the time
+// step lets the first-order one be: a rate measured over a short step must not send the
+// guess of a long one far off (the Newton steps are limited to a factor 2 each).
+inline double drifted_log_h_change(double div_v, double div_v_rate, double tau, int nu,
+                                   double log_max_volume_change) {
+  const double second = std::clamp(0.5 * div_v_rate * tau * tau, -log_max_volume_change,
+                                   log_max_volume_change);
+  return (div_v * tau + second) / nu;
+}
+
 // One Newton-Raphson step on G(ln h) = ln rho(h) - ln(m (eta/h)^nu) = 0 (rho from the
 // summation, m (eta/h)^nu the density that h = eta (m/rho)^(1/nu) asks for), limited to a
 // factor of 2. In ln h the target term is linear, so only rho(h)'s own curvature is left:

@@ -83,15 +83,13 @@ struct CellState {
 inline double bin_depth(int bin) { return static_cast<double>(max_time_bin - bin); }
 inline int bin_of_depth(double depth) { return max_time_bin - static_cast<int>(depth); }
 
-// The force sums (ForceIncrement or SphenixForceIncrement), the smallest neighbour bin (for
-// the limiter) and how much shorter than the particle's own the shortest neighbour's step is
-// (ticks, 0 if none is: for the neighbour-consistent kick), in one gather.
+// The force sums (ForceIncrement or SphenixForceIncrement) and the smallest neighbour bin
+// (for the limiter), in one gather.
 template <class Force>
-struct ForceAndNeighbourSteps {
+struct ForceAndNeighbourBin {
   Force force;
   double neighbour_bin_depth = 0;
-  double shorter_step = 0;
-  static constexpr auto maximum_fields = maximum_fields_with_more<Force, true, true>();
+  static constexpr auto maximum_fields = maximum_fields_with_more<Force, true>();
 };
 
 // The neighbour-consistent kick's correction of a particle's second half kick: acceleration
@@ -1068,58 +1066,42 @@ class SphSolverImpl final : public HydroSolver {
         if (!is_active(i)) continue;
         const ForceParticle<K> pi = force_particle_of(i);
         const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
-        // The step that ends now; with the neighbour-consistent kick the gather also reaches
-        // the support of i's previous density loop (whose pairs its neighbours took during
-        // the step; outside both current supports a pair adds no force).
-        const IntegerTime step_i = ti_end[i] - ti_begin[i];
-        const bool consistent = consistent_kick_ && step_i > 0;
-        const double seen_H2 = consistent ? seen_support_squared(i) : 0.0;
-        const Reach reach{std::max(pi.H_squared, seen_H2), support_squared};
+        const Reach reach{pi.H_squared, support_squared};
         const LeafExtents extents{leaf_box_.data(), leaf_reach_squared_.data()};
-        // The neighbour bin (within the current supports) and, with the consistent kick, how
-        // much shorter than i's an active neighbour's step is.
-        auto steps_of = [&](std::size_t j, const PairSeparation& s) {
-          const bool neighbour = s.r2 < std::max(pi.H_squared, support_squared[j]);
-          const bool shorter = consistent && ti_end[j] == now_;
-          return std::pair{neighbour ? bin_depth(bin[j]) : 0.0,
-                           shorter ? static_cast<double>(std::max<IntegerTime>(
-                                         0, step_i - (ti_end[j] - ti_begin[j])))
-                                   : 0.0};
+        // The neighbour bin, within the current supports.
+        auto depth_of = [&](std::size_t j, const PairSeparation& s) {
+          return s.r2 < std::max(pi.H_squared, support_squared[j]) ? bin_depth(bin[j]) : 0.0;
         };
         ForceIncrement f;
-        double neighbour_bin_depth = 0, shorter_step = 0;
+        double neighbour_bin_depth = 0;
         if constexpr (with_switches) {
-          using Sum = ForceAndNeighbourSteps<SphenixForceIncrement>;
+          using Sum = ForceAndNeighbourBin<SphenixForceIncrement>;
           const DissipationParticle di = dissipation_particle_of(i);
           const double beta = visc_.beta;
           const Sum sum = gather_particle<Sum>(
               tree_, leaf, i, positions(), reach, extents,
               [&](std::size_t, std::size_t j, const PairSeparation& s) {
-                const auto [depth, shorter] = steps_of(j, s);
                 return Sum{sphenix_force_pair<K, with_xsph>(
                                s, pi, di, force_particle_of(j), dissipation_particle_of(j),
                                m[j], RelativeVelocity{vxi - vx[j], vyi - vy[j], vzi - vz[j]},
                                beta),
-                           depth, shorter};
+                           depth_of(j, s)};
               });
           f = sum.force.force;
           fields_.alpha_visc_max_neighbours[i] = sum.force.alpha_visc_max;
           neighbour_bin_depth = sum.neighbour_bin_depth;
-          shorter_step = sum.shorter_step;
         } else {
-          using Sum = ForceAndNeighbourSteps<ForceIncrement>;
+          using Sum = ForceAndNeighbourBin<ForceIncrement>;
           const Sum sum = gather_particle<Sum>(
               tree_, leaf, i, positions(), reach, extents,
               [&](std::size_t, std::size_t j, const PairSeparation& s) {
-                const auto [depth, shorter] = steps_of(j, s);
                 return Sum{force_pair<K, with_xsph>(
                                s, pi, force_particle_of(j), m[j],
                                RelativeVelocity{vxi - vx[j], vyi - vy[j], vzi - vz[j]}, visc_),
-                           depth, shorter};
+                           depth_of(j, s)};
               });
           f = sum.force;
           neighbour_bin_depth = sum.neighbour_bin_depth;
-          shorter_step = sum.shorter_step;
         }
         fields_.ax[i] = f.ax;
         fields_.ay[i] = f.ay;
@@ -1133,15 +1115,22 @@ class SphSolverImpl final : public HydroSolver {
         reports_[c].interactions += static_cast<std::uint64_t>(f.count);
         if (consistent_kick_) {
           // Only an active neighbour with a shorter step read i's old factors for longer
-          // than i's own trapezoid gives them: otherwise nothing to correct, and only the
-          // active leaves holding a step shorter than i's are visited.
+          // than i's own trapezoid gives them: otherwise nothing to correct. So the gather
+          // visits only the active leaves holding a step shorter than i's (about half of the
+          // particles at 64^3 Sedov have none in reach: it then returns after the leaf
+          // list), and it reaches the support of i's previous density loop too (whose pairs
+          // its neighbours took during the step; outside both current supports a pair adds
+          // no force now, so the force gather above keeps to those).
+          const IntegerTime step_i = ti_end[i] - ti_begin[i];
           const LeafExtents shorter_leaves{leaf_box_.data(), leaf_reach_squared_.data(),
                                            leaf_active_.data(), leaf_shortest_step_.data(),
                                            static_cast<double>(step_i)};
+          const Reach seen_reach{std::max(pi.H_squared, seen_support_squared(i)),
+                                 support_squared};
           const KickCorrection k =
-              shorter_step > 0.0
-                  ? kick_correction<with_switches>(i, leaf, pi, reach, shorter_leaves, step_i)
-                  : KickCorrection{};
+              step_i > 0 ? kick_correction<with_switches>(i, leaf, pi, seen_reach,
+                                                           shorter_leaves, step_i)
+                         : KickCorrection{};
           fields_.kick_correction_ax[i] = k.ax;
           fields_.kick_correction_ay[i] = k.ay;
           fields_.kick_correction_az[i] = k.az;

@@ -236,11 +236,15 @@ inline void for_each_leaf_in_reach(const CellTree& tree, const Leaf& leaf, std::
 // Sum over the neighbours of one particle i (in `leaf`) of pair(i, j, separation). Candidates
 // from the leaf's neighbour list are first filtered by distance into LaneSums' buffer, so the
 // (vectorised) pair function runs on neighbours only; the buffer is flushed in candidate order,
-// so the sum is the same as a plain sequential one.
+// so the sum is the same as a plain sequential one. Always inlined into its caller (as is
+// gather_candidates): left to GCC's heuristics, whether the force loop's gather was inlined
+// changed with unrelated edits, and the 64^3 Sedov run's wall time by 2.6 %
+// (docs/performance.md).
 template <class Sum, class Pair>
-inline Sum gather_particle(const CellTree& tree, const Leaf& leaf, std::size_t i,
-                           PositionView pos, const Reach& reach, const LeafExtents& extents,
-                           Pair&& pair) {
+[[gnu::always_inline]] inline Sum gather_particle(const CellTree& tree, const Leaf& leaf,
+                                                  std::size_t i, PositionView pos,
+                                                  const Reach& reach,
+                                                  const LeafExtents& extents, Pair&& pair) {
   LaneSums<Sum> sums;
   for_each_leaf_in_reach(tree, leaf, i, pos, reach.squared_i, extents,
                          [&](double sx, double sy, double sz, const Leaf& other) {
@@ -291,8 +295,9 @@ inline void collect_candidates(const CellTree& tree, const Leaf& leaf, std::size
 // gather_particle for a one-sided reach (Reach{reach_squared}, reach_squared at most the
 // candidates' own) over collected candidates.
 template <class Sum, class Pair>
-inline Sum gather_candidates(const NeighbourCandidates& candidates, std::size_t i,
-                             double reach_squared, Pair&& pair) {
+[[gnu::always_inline]] inline Sum gather_candidates(const NeighbourCandidates& candidates,
+                                                    std::size_t i, double reach_squared,
+                                                    Pair&& pair) {
   LaneSums<Sum> sums;
   for (std::size_t k = 0; k < candidates.size; ++k)
     sums.add(i, candidates.index[k], candidates.dx[k], candidates.dy[k], candidates.dz[k],

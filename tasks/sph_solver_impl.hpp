@@ -995,11 +995,10 @@ class SphSolverImpl final : public HydroSolver {
                              ? balsara_switch(fields_.div_v[i], fields_.curl_v[i], fields_.c[i],
                                               0.5 * K::gamma * h)
                              : 1.0;
-    if (sphenix_) update_switches(i);
     const double since_last_loop = timeline_.physical_time(now_) - begin_time(i);
+    if (sphenix_) update_switches(i, since_last_loop);
     fields_.div_v_rate[i] =
-        since_last_loop > 0.0 ? (fields_.div_v[i] - fields_.div_v_previous[i]) / since_last_loop
-                              : 0.0;
+        velocity_divergence_rate(fields_.div_v[i], fields_.div_v_previous[i], since_last_loop);
     fields_.div_v_previous[i] = fields_.div_v[i];
     fields_.pressure_term[i] = fields_.P[i] / (omega * rho * rho);
     fields_.support_squared[i] = K::gamma * K::gamma * h * h;
@@ -1012,11 +1011,10 @@ class SphSolverImpl final : public HydroSolver {
     }
   }
 
-  // The SPHENIX viscosity and conduction alphas over the step that ends now (the time since
-  // the particle's last density loop; zero at the start), from this density loop's div v and
-  // Laplacian of u and the last force loop's signal velocity and neighbours' alphas.
-  void update_switches(std::size_t i) {
-    const double dt = timeline_.physical_time(now_) - begin_time(i);
+  // The SPHENIX viscosity and conduction alphas over the step that ends now (dt, the time
+  // since the particle's last density loop; zero at the start), from this density loop's div v
+  // and Laplacian of u and the last force loop's signal velocity and neighbours' alphas.
+  void update_switches(std::size_t i, double dt) {
     const double H = K::gamma * gas_.h[i];
     const double c = fields_.c[i];
     fields_.alpha_visc[i] = updated_viscosity_alpha(fields_.alpha_visc[i], fields_.div_v[i],

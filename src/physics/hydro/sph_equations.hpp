@@ -368,6 +368,12 @@ struct SphenixSwitchParameters {
   double diffusion_beta = 1.0, diffusion_alpha_min = 0.0, diffusion_alpha_max = 1.0;
 };
 
+// d(div v)/dt over the dt between a particle's last two density loops (zero at the start,
+// dt = 0): the viscosity switch's and the drifted h's rate.
+inline double velocity_divergence_rate(double div_v, double div_v_previous, double dt) {
+  return dt > 0.0 ? (div_v - div_v_previous) / dt : 0.0;
+}
+
 // The viscosity alpha after a step of length dt (Borrow et al. 2022; Cullen & Dehnen 2010,
 // MNRAS 408, 669, with the time derivative of div v taken from the previous step, as SPHENIX
 // does):
@@ -378,7 +384,7 @@ struct SphenixSwitchParameters {
 inline double updated_viscosity_alpha(double alpha, double div_v, double div_v_previous,
                                       double dt, double H, double c,
                                       const SphenixSwitchParameters& p) {
-  const double div_v_dt = dt > 0.0 ? (div_v - div_v_previous) / dt : 0.0;
+  const double div_v_dt = velocity_divergence_rate(div_v, div_v_previous, dt);
   const double S = div_v < 0.0 ? H * H * std::max(0.0, -div_v_dt) : 0.0;
   const double alpha_loc = S > 0.0 ? p.alpha_max * S / (c * c + S) : 0.0;
   if (alpha_loc > alpha) {

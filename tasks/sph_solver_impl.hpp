@@ -79,7 +79,7 @@ struct CellState {
 };
 
 // A time bin as a non-negative "depth" max_time_bin - bin, so that the smallest bin among
-// neighbours is a maximum, as the vectorised gather understands it (0: none).
+// neighbours is a maximum over doubles, taken by the gather along with its sums (0: none).
 inline double bin_depth(int bin) { return static_cast<double>(max_time_bin - bin); }
 inline int bin_of_depth(double depth) { return max_time_bin - static_cast<int>(depth); }
 
@@ -89,14 +89,17 @@ template <class Force>
 struct ForceAndNeighbourBin {
   Force force;
   double neighbour_bin_depth = 0;
-  static constexpr auto maximum_fields = maximum_fields_with_more<Force, true>();
 };
+template <class Force>
+inline void accumulate(ForceAndNeighbourBin<Force>& sum, const ForceAndNeighbourBin<Force>& f) {
+  accumulate(sum.force, f.force);
+  sum.neighbour_bin_depth = std::max(sum.neighbour_bin_depth, f.neighbour_bin_depth);
+}
 
 // The neighbour-consistent kick's correction of a particle's second half kick: acceleration
 // and du/dt.
 struct KickCorrection {
   double ax = 0, ay = 0, az = 0, du_dt = 0;
-  static constexpr std::array<bool, 4> maximum_fields{false, false, false, false};
 };
 inline void accumulate(KickCorrection& sum, const KickCorrection& k) {
   sum.ax += k.ax;

@@ -7,7 +7,6 @@
 #pragma once
 
 #include <algorithm>
-#include <array>
 #include <bit>
 #include <cstddef>
 #include <cstdint>
@@ -61,7 +60,7 @@ struct LeafExtents {
 // that run's time (docs/performance.md, "Individual time steps").
 inline constexpr std::size_t filter_slack = 8;
 
-inline std::size_t filter_within_reach(double sx, double sy, double sz, PositionView pos,
+[[gnu::always_inline]] inline std::size_t filter_within_reach(double sx, double sy, double sz, PositionView pos,
                                        std::int32_t begin, std::int32_t end,
                                        double reach_squared_i, const double* reach_squared_of,
                                        std::uint32_t* index, double* dx, double* dy, double* dz,
@@ -116,12 +115,16 @@ inline std::size_t filter_within_reach(double sx, double sy, double sz, Position
 }
 
 // Sums pair(i, j, separation) over neighbours j handed to it one by one, in a fixed order:
-// neighbour k goes to partial sum k % lanes of each field, and the partial sums are combined
-// in lane order at the end (so results are reproducible and independent of the threads),
-// which lets the compiler evaluate `lanes` pairs at once in vector registers. The neighbours
+// neighbour k goes to partial sum k % lanes, and the partial sums are combined in lane order
+// at the end (so results are reproducible and independent of the threads). The neighbours
 // wait in a small buffer; add() writes unconditionally and keeps an entry only if `keep`, so
-// the filtering loops have no unpredictable branch. Sum is a plain struct of doubles;
-// Sum::maximum_fields marks the fields that are maxima.
+// the filtering loops have no unpredictable branch. Sum is a plain struct of doubles with an
+// accumulate(Sum&, const Sum&) (found by argument-dependent lookup) that adds a pair's
+// increment field by field (maxima by std::max). The increments go straight into the
+// partial sums through it: reading a pair's result back as an array of fields (as this class
+// once did, with std::bit_cast) made GCC store the result in pieces and load it whole, a
+// store-forwarding stall on every pair that took a third of the force loop's time
+// (docs/performance.md).
 template <class Sum>
 class LaneSums {
  public:
@@ -165,18 +168,12 @@ class LaneSums {
     }
     n_ = padded;
     flush_vectors(i, pair);
-    std::array<double, fields> total{};
-    for (int f = 0; f < fields; ++f)
-      for (int l = 0; l < lanes; ++l)
-        total[f] = Sum::maximum_fields[f] ? std::max(total[f], partial_[f][l])
-                                          : total[f] + partial_[f][l];
-    return std::bit_cast<Sum>(total);
+    Sum total{};
+    for (int l = 0; l < lanes; ++l) accumulate(total, partial_[l]);
+    return total;
   }
 
  private:
-  static constexpr int fields = static_cast<int>(sizeof(Sum) / sizeof(double));
-  static_assert(sizeof(Sum) == fields * sizeof(double) && Sum::maximum_fields.size() == fields);
-
   // Runs the pairs of the buffer's whole vectors and moves the rest (fewer than `lanes`) to
   // its front: neighbour k of the whole sum always goes to lane k % lanes.
   template <class Pair>
@@ -185,12 +182,8 @@ class LaneSums {
     for (int k0 = 0; k0 < whole; k0 += lanes)
       for (int l = 0; l < lanes; ++l) {
         const int k = k0 + l;
-        const auto d = std::bit_cast<std::array<double, fields>>(
-            pair(i, std::size_t{index_[k]}, PairSeparation{dx_[k], dy_[k], dz_[k], r2_[k]}));
-#pragma GCC unroll 16
-        for (int f = 0; f < fields; ++f)
-          partial_[f][l] = Sum::maximum_fields[f] ? std::max(partial_[f][l], d[f])
-                                                  : partial_[f][l] + d[f];
+        accumulate(partial_[l], pair(i, std::size_t{index_[k]},
+                                     PairSeparation{dx_[k], dy_[k], dz_[k], r2_[k]}));
       }
     for (int k = whole; k < n_; ++k) {
       index_[k - whole] = index_[k];
@@ -205,7 +198,7 @@ class LaneSums {
   static constexpr int room = capacity + lanes + static_cast<int>(filter_slack);
   alignas(64) std::uint32_t index_[room];
   alignas(64) double dx_[room], dy_[room], dz_[room], r2_[room];
-  alignas(64) double partial_[fields][lanes] = {};
+  Sum partial_[lanes] = {};
   int n_ = 0;
 };
 

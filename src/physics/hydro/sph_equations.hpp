@@ -23,18 +23,6 @@ struct RelativeVelocity {
   double dvx, dvy, dvz;
 };
 
-// The vectorised loops' Sum::maximum_fields (which fields are maxima, the others are sums)
-// for a struct made of a Base increment followed by more fields, one flag each.
-template <class Base, bool... extra_are_maxima>
-constexpr auto maximum_fields_with_more() {
-  constexpr std::size_t n = Base::maximum_fields.size();
-  std::array<bool, n + sizeof...(extra_are_maxima)> m{};
-  for (std::size_t f = 0; f < n; ++f) m[f] = Base::maximum_fields[f];
-  std::size_t f = n;
-  ((m[f++] = extra_are_maxima), ...);
-  return m;
-}
-
 // --- Density (Price 2012 eqs. 10, 27; Springel & Hernquist 2002 eqs. 5-8) -------------------
 
 struct DensityIncrement {
@@ -43,10 +31,6 @@ struct DensityIncrement {
   double div_sum = 0;   // m_j v_ij . x_ij (dW/dr)/r     -> velocity divergence
   double curl_x = 0, curl_y = 0, curl_z = 0;  // m_j (v_ij x x_ij) (dW/dr)/r -> curl
   double count = 0;     // 1 inside the support
-
-  // For the vectorised loops, which keep one partial sum per field and vector lane: every
-  // field here is summed.
-  static constexpr std::array<bool, 7> maximum_fields{};
 };
 
 // The density sums of one pair from the kernel's values at r (k = kernel_values<K>(r, h_i)).
@@ -172,10 +156,6 @@ struct ForceIncrement {
   // XSPH (Monaghan 1989): sum_j m_j / rhobar (v_j - v_i) Wbar, the velocity correction per
   // unit epsilon.
   double xsph_x = 0, xsph_y = 0, xsph_z = 0;
-
-  // For the vectorised loops: v_sig is a maximum, the other fields are sums.
-  static constexpr std::array<bool, 9> maximum_fields{false, false, false, false, true,
-                                                      false, false, false, false};
 };
 
 // What j adds to i:
@@ -284,7 +264,6 @@ struct DissipationParticle {
 struct SphenixForceIncrement {
   ForceIncrement force;
   double alpha_visc_max = 0;  // largest viscosity alpha among the neighbours (itself included)
-  static constexpr auto maximum_fields = maximum_fields_with_more<ForceIncrement, true>();
 };
 
 // What j adds to i. With w_ij = min(0, v_ij . x_ij / r) (approach speed, <= 0),
@@ -340,8 +319,6 @@ inline void accumulate(SphenixForceIncrement& sum, const SphenixForceIncrement& 
 struct SphenixDensityIncrement {
   DensityIncrement density;
   double laplace_sum = 0;  // m_j (u_i - u_j) W'(r, h_i) / r
-  static constexpr auto maximum_fields =
-      maximum_fields_with_more<DensityIncrement, false>();
 };
 
 // du = u_i - u_j (predicted).

@@ -508,7 +508,10 @@ class SphSolverImpl final : public HydroSolver {
     cell_active_.assign(nc, 0);
     cell_needed_.assign(nc, 0);
     leaf_active_.assign(nl, 0);
-    if (consistent_kick_) leaf_shortest_step_.assign(nl, INFINITY);
+    if (consistent_kick_) {
+      leaf_shortest_step_.assign(nl, INFINITY);
+      active_step_.assign(n, INFINITY);
+    }
     leaf_min_new_bin_.assign(nl, max_time_bin + 1);
     active_cells_.clear();
     needed_cells_.clear();
@@ -954,11 +957,13 @@ class SphSolverImpl final : public HydroSolver {
       double shortest = INFINITY;
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
+        if (consistent_kick_)
+          active_step_[i] = is_active(i)
+                                ? static_cast<double>(fields_.ti_end[i] - fields_.ti_begin[i])
+                                : INFINITY;
         if (!is_active(i)) continue;
         finish_particle(i, c);
-        if (consistent_kick_)
-          shortest = std::min(shortest,
-                              static_cast<double>(fields_.ti_end[i] - fields_.ti_begin[i]));
+        if (consistent_kick_) shortest = std::min(shortest, active_step_[i]);
       }
       if (consistent_kick_) leaf_shortest_step_[l] = shortest;
       update_leaf_reach(static_cast<std::size_t>(l));
@@ -1060,8 +1065,10 @@ class SphSolverImpl final : public HydroSolver {
     const IntegerTime* ti_begin = fields_.ti_begin.data();
     const IntegerTime* ti_end = fields_.ti_end.data();
     const double* support_squared = fields_.support_squared.data();
+    std::vector<LeafNeighbour> shorter_step_neighbours;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
+      if (consistent_kick_) shorter_step_leaves(leaf, shorter_step_neighbours);
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         if (!is_active(i)) continue;
@@ -1080,7 +1087,7 @@ class SphSolverImpl final : public HydroSolver {
           const DissipationParticle di = dissipation_particle_of(i);
           const double beta = visc_.beta;
           const Sum sum = gather_particle<Sum>(
-              tree_, leaf, i, positions(), reach, extents,
+              tree_, tree_.leaf_neighbours(leaf), i, positions(), reach, extents,
               [&](std::size_t, std::size_t j, const PairSeparation& s) {
                 return Sum{sphenix_force_pair<K, with_xsph>(
                                s, pi, di, force_particle_of(j), dissipation_particle_of(j),
@@ -1094,7 +1101,7 @@ class SphSolverImpl final : public HydroSolver {
         } else {
           using Sum = ForceAndNeighbourBin<ForceIncrement>;
           const Sum sum = gather_particle<Sum>(
-              tree_, leaf, i, positions(), reach, extents,
+              tree_, tree_.leaf_neighbours(leaf), i, positions(), reach, extents,
               [&](std::size_t, std::size_t j, const PairSeparation& s) {
                 return Sum{force_pair<K, with_xsph>(
                                s, pi, force_particle_of(j), m[j],
@@ -1117,21 +1124,26 @@ class SphSolverImpl final : public HydroSolver {
         if (consistent_kick_) {
           // Only an active neighbour with a shorter step read i's old factors for longer
           // than i's own trapezoid gives them: otherwise nothing to correct. So the gather
-          // visits only the active leaves holding a step shorter than i's (about half of the
-          // particles at 64^3 Sedov have none in reach: it then returns after the leaf
-          // list), and it reaches the support of i's previous density loop too (whose pairs
-          // its neighbours took during the step; outside both current supports a pair adds
-          // no force now, so the force gather above keeps to those).
+          // visits only the leaves holding an active particle of step shorter than i's
+          // (from the leaf's list of those, shorter_step_leaves: about half of the
+          // particles at 64^3 Sedov have none in reach), and only such particles pass its
+          // distance filter. It reaches the support of i's previous density loop too (whose
+          // pairs its neighbours took during the step; outside both current supports a pair
+          // adds no force now, so the force gather above keeps to those).
           const IntegerTime step_i = ti_end[i] - ti_begin[i];
-          const LeafExtents shorter_leaves{leaf_box_.data(), leaf_reach_squared_.data(),
-                                           leaf_active_.data(), leaf_shortest_step_.data(),
-                                           static_cast<double>(step_i)};
+          const LeafExtents shorter_steps{leaf_box_.data(),
+                                          leaf_reach_squared_.data(),
+                                          nullptr,
+                                          leaf_shortest_step_.data(),
+                                          static_cast<double>(step_i),
+                                          active_step_.data()};
           const Reach seen_reach{std::max(pi.H_squared, seen_support_squared(i)),
                                  support_squared};
           const KickCorrection k =
-              step_i > 0 ? kick_correction<with_switches>(i, leaf, pi, seen_reach,
-                                                           shorter_leaves, step_i)
-                         : KickCorrection{};
+              step_i > 0 && !shorter_step_neighbours.empty()
+                  ? kick_correction<with_switches>(i, shorter_step_neighbours, pi, seen_reach,
+                                                   shorter_steps, step_i)
+                  : KickCorrection{};
           fields_.kick_correction_ax[i] = k.ax;
           fields_.kick_correction_ay[i] = k.ay;
           fields_.kick_correction_az[i] = k.az;
@@ -1139,6 +1151,19 @@ class SphSolverImpl final : public HydroSolver {
         }
       }
     }
+  }
+
+  // The entries of `leaf`'s neighbour list, in its order, that hold an active particle whose
+  // step is shorter than the longest of the leaf's active particles: the only leaves where the
+  // kick correction of one of them finds pairs (once per leaf, not per particle).
+  void shorter_step_leaves(const Leaf& leaf, std::vector<LeafNeighbour>& out) const {
+    out.clear();
+    double longest = 0.0;
+    for (std::int32_t i = leaf.begin; i < leaf.end; ++i)
+      if (is_active(static_cast<std::size_t>(i)))
+        longest = std::max(longest, active_step_[static_cast<std::size_t>(i)]);
+    for (const LeafNeighbour& nb : tree_.leaf_neighbours(leaf))
+      if (leaf_active_[nb.leaf] && leaf_shortest_step_[nb.leaf] < longest) out.push_back(nb);
   }
 
   double seen_support_squared(std::size_t i) const {
@@ -1154,7 +1179,8 @@ class SphSolverImpl final : public HydroSolver {
   // j adds to i's acceleration and du/dt with i's factors (j's are the same in both): the
   // correction is the sum of (1 - w) (F_seen - F_now) over the active neighbours.
   template <bool with_switches>
-  KickCorrection kick_correction(std::size_t i, const Leaf& leaf, const ForceParticle<K>& now_i,
+  KickCorrection kick_correction(std::size_t i, std::span<const LeafNeighbour> neighbours,
+                                 const ForceParticle<K>& now_i,
                                  const Reach& reach, const LeafExtents& extents,
                                  IntegerTime step_i) const {
     const double* m = gas_.mass.data();
@@ -1177,13 +1203,12 @@ class SphSolverImpl final : public HydroSolver {
                                      sphenix_ ? fields_.seen_alpha_diff[i] : 0.0, now_d.u,
                                      fields_.seen_P[i]};
     return gather_particle<KickCorrection>(
-        tree_, leaf, i, positions(), reach, extents,
+        tree_, neighbours, i, positions(), reach, extents,
         [&](std::size_t, std::size_t j, const PairSeparation& s) {
-          // Only a neighbour whose steps end now tiles i's step (one woken earlier may have
-          // a shorter step that runs on: it is left out).
-          const double step_j = static_cast<double>(fields_.ti_end[j] - fields_.ti_begin[j]);
-          const double stale = is_active(j) ? 1.0 - std::min(1.0, step_j / step) : 0.0;
-          if (stale == 0.0) return KickCorrection{};  // most pairs: no pair forces needed
+          // Only neighbours whose steps end now (a neighbour woken earlier may have a
+          // shorter step that runs on: it is left out) and are shorter than i's pass the
+          // gather's filter (extents.particle_key): j tiles i's step.
+          const double stale = 1.0 - active_step_[j] / step;
           const RelativeVelocity v{vxi - vx[j], vyi - vy[j], vzi - vz[j]};
           const ForceParticle<K> pj = force_particle_of(j);
           ForceIncrement f_now, f_seen;
@@ -1428,6 +1453,9 @@ class SphSolverImpl final : public HydroSolver {
   // Per leaf, the shortest step (ticks) among its active particles (written by the ghost of
   // its cell; read with leaf_active_): the neighbour-consistent kick's search.
   std::vector<double> leaf_shortest_step_;
+  // Per particle, with the consistent kick: its step if active, else infinite (set by the
+  // ghost of the step's active cells, the only ones the kick correction's gather visits).
+  std::vector<double> active_step_;
   std::vector<int> leaf_min_new_bin_;  // written by the time-step task of the leaf's cell
   std::vector<std::int32_t> active_cells_, needed_cells_;
   ViscosityParameters visc_;

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <span>
 #if defined(__AVX512F__)
 #include <immintrin.h>
 #endif
@@ -44,11 +45,15 @@ struct LeafExtents {
   // Per leaf, if given: only leaves whose key is below visit_below (and marked by `visit`).
   const double* visit_key = nullptr;
   double visit_below = 0;
+  // Per particle, if given: only particles whose key is below visit_below (tested with the
+  // distance, so the pair function never sees the others).
+  const double* particle_key = nullptr;
 };
 
 // The particles j of [begin, end) within reach of the point (sx, sy, sz) (i's position
 // relative to the leaf's periodic image): r2 < max(reach_squared_i, reach_squared_of[j]), or
-// r2 < reach_squared_i when reach_squared_of is null. Appends their indices and separations
+// r2 < reach_squared_i when reach_squared_of is null; and key[j] < key_below when key is
+// given. Appends their indices and separations
 // at n of the five arrays, in index order, and returns the new n; it may write up to
 // filter_slack entries past the last one kept. With AVX-512 (the -march=native build on this
 // machine) eight candidates at a time, compressed into place in registers; otherwise one at a
@@ -64,7 +69,8 @@ inline constexpr std::size_t filter_slack = 8;
                                        std::int32_t begin, std::int32_t end,
                                        double reach_squared_i, const double* reach_squared_of,
                                        std::uint32_t* index, double* dx, double* dy, double* dz,
-                                       double* r2, std::size_t n) {
+                                       double* r2, std::size_t n, const double* key = nullptr,
+                                       double key_below = 0) {
 #if defined(__AVX512F__) && defined(__AVX512VL__)
   const __m512d vx = _mm512_set1_pd(sx), vy = _mm512_set1_pd(sy), vz = _mm512_set1_pd(sz);
   const __m512d reach_i = _mm512_set1_pd(reach_squared_i);
@@ -84,7 +90,10 @@ inline constexpr std::size_t filter_slack = 8;
       const __m512d other = _mm512_maskz_loadu_pd(valid, reach_squared_of + j0);
       limit = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(reach_i, other, _CMP_LT_OQ), reach_i, other);
     }
-    const __mmask8 keep = _mm512_mask_cmp_pd_mask(valid, rr, limit, _CMP_LT_OQ);
+    __mmask8 keep = _mm512_mask_cmp_pd_mask(valid, rr, limit, _CMP_LT_OQ);
+    if (key)
+      keep = _mm512_mask_cmp_pd_mask(keep, _mm512_maskz_loadu_pd(valid, key + j0),
+                                     _mm512_set1_pd(key_below), _CMP_LT_OQ);
     // Compressed in registers and stored whole (a compressing store to memory is slow on AMD
     // Zen 4), hence filter_slack.
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(index + n),
@@ -108,7 +117,7 @@ inline constexpr std::size_t filter_slack = 8;
     dy[n] = ddy;
     dz[n] = ddz;
     r2[n] = rr;
-    n += rr < limit ? 1 : 0;
+    n += rr < limit && (!key || key[j] < key_below) ? 1 : 0;
   }
 #endif
   return n;
@@ -148,12 +157,13 @@ class LaneSums {
   template <class Pair>
   void add_within_reach(std::size_t i, double sx, double sy, double sz, PositionView pos,
                         std::int32_t begin, std::int32_t end, double reach_squared_i,
-                        const double* reach_squared_of, Pair& pair) {
+                        const double* reach_squared_of, const double* key, double key_below,
+                        Pair& pair) {
     for (std::int32_t j0 = begin; j0 < end; j0 += lanes) {
       if (n_ > capacity - lanes) flush_vectors(i, pair);
       n_ = static_cast<int>(filter_within_reach(
           sx, sy, sz, pos, j0, std::min(j0 + lanes, end), reach_squared_i, reach_squared_of,
-          index_, dx_, dy_, dz_, r2_, static_cast<std::size_t>(n_)));
+          index_, dx_, dy_, dz_, r2_, static_cast<std::size_t>(n_), key, key_below));
     }
   }
 
@@ -202,18 +212,19 @@ class LaneSums {
   int n_ = 0;
 };
 
-// The leaves of `leaf`'s neighbour list that particle i may reach: f(sx, sy, sz, other) for
-// each, (sx, sy, sz) being i's position relative to that leaf's periodic image. A leaf is
-// skipped when `visit` or `visit_key` leaves it out, or when its current box is at least
-// max(reach_squared_i, the leaf's largest reach squared) away (symmetric interactions) or
-// reach_squared_i away (one-sided ones).
+// The leaves of a neighbour list (a leaf's, or a part of it) that particle i may reach:
+// f(sx, sy, sz, other) for each, (sx, sy, sz) being i's position relative to that leaf's
+// periodic image. A leaf is skipped when `visit` or `visit_key` leaves it out, or when its
+// current box is at least max(reach_squared_i, the leaf's largest reach squared) away
+// (symmetric interactions) or reach_squared_i away (one-sided ones).
 template <class F>
-inline void for_each_leaf_in_reach(const CellTree& tree, const Leaf& leaf, std::size_t i,
+inline void for_each_leaf_in_reach(const CellTree& tree,
+                                   std::span<const LeafNeighbour> neighbours, std::size_t i,
                                    PositionView pos, double reach_squared_i,
                                    const LeafExtents& extents, F&& f) {
   const double xi = pos.x[i], yi = pos.y[i], zi = pos.z[i];
   const auto leaves = tree.leaves();
-  for (const LeafNeighbour& nb : tree.leaf_neighbours(leaf)) {
+  for (const LeafNeighbour& nb : neighbours) {
     if (extents.visit && !extents.visit[nb.leaf]) continue;
     if (extents.visit_key && !(extents.visit_key[nb.leaf] < extents.visit_below)) continue;
     const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
@@ -233,16 +244,20 @@ inline void for_each_leaf_in_reach(const CellTree& tree, const Leaf& leaf, std::
 // gather_candidates): left to GCC's heuristics, whether the force loop's gather was inlined
 // changed with unrelated edits, and the 64^3 Sedov run's wall time by 2.6 %
 // (docs/performance.md).
+// `neighbours` is the neighbour list of i's leaf or a part of it, in the list's order.
 template <class Sum, class Pair>
-[[gnu::always_inline]] inline Sum gather_particle(const CellTree& tree, const Leaf& leaf,
+[[gnu::always_inline]] inline Sum gather_particle(const CellTree& tree,
+                                                  std::span<const LeafNeighbour> neighbours,
                                                   std::size_t i, PositionView pos,
                                                   const Reach& reach,
                                                   const LeafExtents& extents, Pair&& pair) {
   LaneSums<Sum> sums;
-  for_each_leaf_in_reach(tree, leaf, i, pos, reach.squared_i, extents,
+  for_each_leaf_in_reach(tree, neighbours, i, pos, reach.squared_i, extents,
                          [&](double sx, double sy, double sz, const Leaf& other) {
                            sums.add_within_reach(i, sx, sy, sz, pos, other.begin, other.end,
-                                                 reach.squared_i, reach.squared_of, pair);
+                                                 reach.squared_i, reach.squared_of,
+                                                 extents.particle_key, extents.visit_below,
+                                                 pair);
                          });
   return sums.total(i, pair);
 }
@@ -275,7 +290,7 @@ inline void collect_candidates(const CellTree& tree, const Leaf& leaf, std::size
   out.size = 0;
   out.reach_squared = reach_squared;
   for_each_leaf_in_reach(
-      tree, leaf, i, pos, reach_squared, LeafExtents{boxes},
+      tree, tree.leaf_neighbours(leaf), i, pos, reach_squared, LeafExtents{boxes},
       [&](double sx, double sy, double sz, const Leaf& other) {
         out.make_room(out.size + static_cast<std::size_t>(other.end - other.begin) +
                       filter_slack);

@@ -145,7 +145,8 @@ class CellTree {
 // Squared distance from a point to a box (0 inside). Always inlined: it is the neighbour
 // loops' leaf test, and left to GCC's heuristics it was called out of line from some of them
 // (docs/performance.md).
-[[gnu::always_inline]] inline double point_box_distance_squared(double x, double y, double z, const BoundingBox& b) {
+[[gnu::always_inline]] inline double point_box_distance_squared(double x, double y, double z,
+                                                                const BoundingBox& b) {
   const double dx = std::max({0.0, b.lo[0] - x, x - b.hi[0]});
   const double dy = std::max({0.0, b.lo[1] - y, y - b.hi[1]});
   const double dz = std::max({0.0, b.lo[2] - z, z - b.hi[2]});

@@ -3,7 +3,8 @@
 //   Sum                       the accumulator type, value-initialised per particle;
 //   pair(i, j, separation)    what j adds to i (a value accumulate(sum, value) understands);
 //   finish(i, sum)            stores the result.
-// Every sum runs over neighbours in a fixed order (by periodic shift, then particle index), so results do not depend on the number of threads.
+// Every sum runs over neighbours in a fixed order (by periodic shift, then particle index), so
+// results do not depend on the number of threads.
 #pragma once
 
 #include <algorithm>
@@ -53,24 +54,24 @@ struct LeafExtents {
 // The particles j of [begin, end) within reach of the point (sx, sy, sz) (i's position
 // relative to the leaf's periodic image): r2 < max(reach_squared_i, reach_squared_of[j]), or
 // r2 < reach_squared_i when reach_squared_of is null; and key[j] < key_below when key is
-// given. Appends their indices and separations
-// at n of the five arrays, in index order, and returns the new n; it may write up to
-// filter_slack entries past the last one kept. With AVX-512 (the -march=native build on this
-// machine) eight candidates at a time, compressed into place in registers; otherwise one at a
-// time, written unconditionally and kept by advancing n (no unpredictable branch). Both keep
-// the same particles in the same order; r2 may differ in the last bit, since the compiler may
-// contract the scalar sum of squares into FMAs (C++ allows it) and the vector one is
-// written out (the 64^3 Sedov blast: the same interaction counts in every step, L1 norms
-// equal to 13 digits). Each build is deterministic either way. The filter was a quarter of
-// that run's time (docs/performance.md, "Individual time steps").
+// given. Appends their indices and separations at n of the five arrays, in index order, and
+// returns the new n; it may write up to filter_slack entries past the last one kept. With
+// AVX-512 (the -march=native build on this machine) eight candidates at a time, compressed
+// into place in registers; otherwise one at a time, written unconditionally and kept by
+// advancing n (no unpredictable branch). Both keep the same particles in the same order; r2
+// may differ in the last bit, since the compiler may contract the scalar sum of squares into
+// FMAs (C++ allows it) and the vector one is written out (the 64^3 Sedov blast: the same
+// interaction counts in every step, L1 norms equal to 13 digits). Each build is deterministic
+// either way. The filter was a quarter of that run's time (docs/performance.md, "Individual
+// time steps").
 inline constexpr std::size_t filter_slack = 8;
 
-[[gnu::always_inline]] inline std::size_t filter_within_reach(double sx, double sy, double sz, PositionView pos,
-                                       std::int32_t begin, std::int32_t end,
-                                       double reach_squared_i, const double* reach_squared_of,
-                                       std::uint32_t* index, double* dx, double* dy, double* dz,
-                                       double* r2, std::size_t n, const double* key = nullptr,
-                                       double key_below = 0) {
+// Always inlined: left to GCC's heuristics it was called out of line from some loops.
+[[gnu::always_inline]] inline std::size_t filter_within_reach(
+    double sx, double sy, double sz, PositionView pos, std::int32_t begin, std::int32_t end,
+    double reach_squared_i, const double* reach_squared_of, std::uint32_t* index, double* dx,
+    double* dy, double* dz, double* r2, std::size_t n, const double* key = nullptr,
+    double key_below = 0) {
 #if defined(__AVX512F__) && defined(__AVX512VL__)
   const __m512d vx = _mm512_set1_pd(sx), vy = _mm512_set1_pd(sy), vz = _mm512_set1_pd(sz);
   const __m512d reach_i = _mm512_set1_pd(reach_squared_i);
@@ -239,7 +240,7 @@ inline void for_each_leaf_in_reach(const CellTree& tree,
 
 // Sum over the neighbours of one particle i (in `leaf`) of pair(i, j, separation). Candidates
 // from the leaf's neighbour list are first filtered by distance into LaneSums' buffer, so the
-// (vectorised) pair function runs on neighbours only; the buffer is flushed in candidate order,
+// pair function runs on neighbours only; the buffer is flushed in candidate order,
 // so the sum is the same as a plain sequential one. Always inlined into its caller (as is
 // gather_candidates): left to GCC's heuristics, whether the force loop's gather was inlined
 // changed with unrelated edits, and the 64^3 Sedov run's wall time by 2.6 %

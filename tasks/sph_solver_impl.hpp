@@ -870,13 +870,20 @@ class SphSolverImpl final : public HydroSolver {
   }
 
   // Runs particle i's density loop and stores its sums. The candidates are collected for a
-  // support 10 % larger than i's, so that the Newton steps on h that follow (most of them
-  // smaller than that) sum over them again instead of over the leaf's neighbour list.
+  // support 3 % larger than i's, so that the Newton steps on h that follow (nearly all of them
+  // smaller than that, with the drifted first guess) sum over them again instead of over the
+  // leaf's neighbour list; a larger h collects them again. The same neighbours in the same
+  // order either way: the margin changes only the cost. (64^3 Sedov, 2 threads: a margin of
+  // 3 % instead of 10 % took 1.9 % less time with individual steps, 2.8 % with the global
+  // step; docs/performance.md.)
+  static constexpr double candidate_margin = 1.03;
   void compute_particle_density(std::size_t c, const Leaf& leaf, std::size_t i,
                                 NeighbourCandidates& candidates) {
     const double H = K::gamma * gas_.h[i];
     if (H * H > candidates.reach_squared)
-      collect_candidates(tree_, leaf, i, positions(), 1.21 * H * H, leaf_box_.data(), candidates);
+      collect_candidates(tree_, leaf, i, positions(),
+                         candidate_margin * candidate_margin * H * H, leaf_box_.data(),
+                         candidates);
     if (sphenix_) {
       const SphenixDensityIncrement d = density_sum<true>(i, candidates);
       fields_.laplace_u[i] = d.laplace_sum;  // raw sum until the ghost finishes it

@@ -134,7 +134,8 @@ class SphSolverImpl final : public HydroSolver {
     gravity_ = settings_.gravity.on;
     consistent_kick_ =
         settings_.time.neighbour_consistent_kick && !settings_.time.global_time_step;
-    fields_.resize(gas_.size(), sphenix_, gravity_, consistent_kick_);
+    fields_.resize(gas_.size(), sphenix_, gravity_, consistent_kick_,
+                   settings_.sph.xsph_epsilon > 0.0);
     for (std::size_t i = 0; i < fields_.ic_index.size(); ++i)
       fields_.ic_index[i] = static_cast<std::uint32_t>(i);
     visc_.alpha = sp.viscosity_alpha;
@@ -340,9 +341,11 @@ class SphSolverImpl final : public HydroSolver {
     if (settings_.eos.isothermal()) return settings_.eos.u_isothermal;
     return std::max(gas_.u[i] + (t - mid_time(i)) * fields_.du_dt[i], settings_.u_min);
   }
-  // XSPH moves particles with a locally smoothed velocity (Monaghan 1989, eq. 2.6).
+  // XSPH moves particles with a locally smoothed velocity (Monaghan 1989, eq. 2.6); without
+  // it (SPH:xsph_epsilon 0, the default) its arrays are not allocated.
   std::array<double, 3> drift_velocity(std::size_t i) const {
     const double eps = settings_.sph.xsph_epsilon;
+    if (!(eps > 0.0)) return {gas_.vx[i], gas_.vy[i], gas_.vz[i]};
     return {gas_.vx[i] + eps * fields_.xsph_x[i], gas_.vy[i] + eps * fields_.xsph_y[i],
             gas_.vz[i] + eps * fields_.xsph_z[i]};
   }
@@ -1123,9 +1126,11 @@ class SphSolverImpl final : public HydroSolver {
         fields_.az[i] = f.az;
         fields_.du_dt[i] = settings_.eos.isothermal() ? 0.0 : f.du_dt;
         fields_.v_sig[i] = f.v_sig;
-        fields_.xsph_x[i] = f.xsph_x;
-        fields_.xsph_y[i] = f.xsph_y;
-        fields_.xsph_z[i] = f.xsph_z;
+        if constexpr (with_xsph) {
+          fields_.xsph_x[i] = f.xsph_x;
+          fields_.xsph_y[i] = f.xsph_y;
+          fields_.xsph_z[i] = f.xsph_z;
+        }
         fields_.min_neighbour_bin[i] = static_cast<TimeBin>(bin_of_depth(neighbour_bin_depth));
         reports_[c].interactions += static_cast<std::uint64_t>(f.count);
         if (consistent_kick_) {

@@ -36,7 +36,8 @@ struct SphFields {
   std::vector<double> ax, ay, az;  // hydrodynamic acceleration
   std::vector<double> du_dt;       // d u / d t
   std::vector<double> v_sig;       // largest signal velocity with a neighbour
-  std::vector<double> xsph_x, xsph_y, xsph_z;  // XSPH velocity correction per unit epsilon
+  // XSPH velocity correction per unit epsilon (allocated only for SPH:xsph_epsilon > 0).
+  std::vector<double> xsph_x, xsph_y, xsph_z;
   // Bookkeeping for rebuilds: distance drifted since the last rebuild (an upper bound).
   std::vector<double> drift_since_rebuild;
   // The particle's own step on the integer timeline: [ti_begin, ti_end], in bin time_bin
@@ -71,12 +72,17 @@ struct SphFields {
   template <class F>
   void for_each_array(F&& f) {
     f(vx_pred); f(vy_pred); f(vz_pred); f(u_pred); f(rho); f(drho_dh); f(omega); f(div_v);
-    f(curl_v); f(neighbours); f(P); f(c); f(balsara); f(pressure_term); f(support_squared); f(h_inv); f(div_v_previous); f(div_v_rate); f(ax); f(ay); f(az); f(du_dt); f(v_sig); f(xsph_x); f(xsph_y); f(xsph_z);
+    f(curl_v); f(neighbours); f(P); f(c); f(balsara); f(pressure_term); f(support_squared); f(h_inv); f(div_v_previous); f(div_v_rate); f(ax); f(ay); f(az); f(du_dt); f(v_sig);
     f(drift_since_rebuild); f(ti_begin); f(ti_end); f(time_bin); f(min_neighbour_bin);
     f(pending_dx); f(pending_dy); f(pending_dz);
+    for_each_xsph_array(f);
     for_each_switch_array(f);
     for_each_gravity_array(f);
     for_each_kick_array(f);
+  }
+  template <class F>
+  void for_each_xsph_array(F&& f) {
+    f(xsph_x); f(xsph_y); f(xsph_z);
   }
   template <class F>
   void for_each_switch_array(F&& f) {
@@ -94,10 +100,12 @@ struct SphFields {
     f(kick_correction_du_dt);
   }
   // Every array, the SPHENIX switches only `with_switches`, the gravity arrays only
-  // `with_gravity`, the neighbour-consistent kick's only `with_consistent_kick`.
+  // `with_gravity`, the neighbour-consistent kick's only `with_consistent_kick`, XSPH's only
+  // `with_xsph`.
   void resize(std::size_t n, bool with_switches = false, bool with_gravity = false,
-              bool with_consistent_kick = false) {
+              bool with_consistent_kick = false, bool with_xsph = false) {
     for_each_array([n](auto& a) { a.resize(n); });
+    if (!with_xsph) for_each_xsph_array([](auto& a) { a = {}; });
     if (!with_switches) for_each_switch_array([](auto& a) { a = {}; });
     if (!with_gravity) for_each_gravity_array([](auto& a) { a = {}; });
     if (!with_consistent_kick) for_each_kick_array([](auto& a) { a = {}; });

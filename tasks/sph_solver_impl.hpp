@@ -1075,7 +1075,7 @@ class SphSolverImpl final : public HydroSolver {
     const IntegerTime* ti_begin = fields_.ti_begin.data();
     const IntegerTime* ti_end = fields_.ti_end.data();
     const double* support_squared = fields_.support_squared.data();
-    std::vector<LeafNeighbour> shorter_step_neighbours;
+    thread_local std::vector<LeafNeighbour> shorter_step_neighbours;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
       if (consistent_kick_) shorter_step_leaves(leaf, shorter_step_neighbours);
@@ -1143,12 +1143,11 @@ class SphSolverImpl final : public HydroSolver {
           // pairs its neighbours took during the step; outside both current supports a pair
           // adds no force now, so the force gather above keeps to those).
           const IntegerTime step_i = ti_end[i] - ti_begin[i];
-          const LeafExtents shorter_steps{leaf_box_.data(),
-                                          leaf_reach_squared_.data(),
-                                          nullptr,
-                                          leaf_shortest_step_.data(),
-                                          static_cast<double>(step_i),
-                                          active_step_.data()};
+          const LeafExtents shorter_steps{.box = leaf_box_.data(),
+                                          .max_reach_squared = leaf_reach_squared_.data(),
+                                          .visit_key = leaf_shortest_step_.data(),
+                                          .visit_below = static_cast<double>(step_i),
+                                          .particle_key = active_step_.data()};
           const Reach seen_reach{std::max(pi.H_squared, seen_support_squared(i)),
                                  support_squared};
           const KickCorrection k =

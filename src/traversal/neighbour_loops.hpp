@@ -42,8 +42,7 @@ struct Reach {
 struct LeafExtents {
   const BoundingBox* box;
   const double* max_reach_squared = nullptr;  // per leaf, for symmetric interactions
-  const std::uint8_t* visit = nullptr;  // per leaf, if given: only leaves marked non-zero
-  // Per leaf, if given: only leaves whose key is below visit_below (and marked by `visit`).
+  // Per leaf, if given: only leaves whose key is below visit_below.
   const double* visit_key = nullptr;
   double visit_below = 0;
   // Per particle, if given: only particles whose key is below visit_below (tested with the
@@ -215,9 +214,9 @@ class LaneSums {
 
 // The leaves of a neighbour list (a leaf's, or a part of it) that particle i may reach:
 // f(sx, sy, sz, other) for each, (sx, sy, sz) being i's position relative to that leaf's
-// periodic image. A leaf is skipped when `visit` or `visit_key` leaves it out, or when its
-// current box is at least max(reach_squared_i, the leaf's largest reach squared) away
-// (symmetric interactions) or reach_squared_i away (one-sided ones).
+// periodic image. A leaf is skipped when `visit_key` leaves it out, or when its current box
+// is at least max(reach_squared_i, the leaf's largest reach squared) away (symmetric
+// interactions) or reach_squared_i away (one-sided ones).
 template <class F>
 inline void for_each_leaf_in_reach(const CellTree& tree,
                                    std::span<const LeafNeighbour> neighbours, std::size_t i,
@@ -226,7 +225,6 @@ inline void for_each_leaf_in_reach(const CellTree& tree,
   const double xi = pos.x[i], yi = pos.y[i], zi = pos.z[i];
   const auto leaves = tree.leaves();
   for (const LeafNeighbour& nb : neighbours) {
-    if (extents.visit && !extents.visit[nb.leaf]) continue;
     if (extents.visit_key && !(extents.visit_key[nb.leaf] < extents.visit_below)) continue;
     const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
     const double leaf_limit =

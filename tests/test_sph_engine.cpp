@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "gas_comparison.hpp"
@@ -218,6 +219,110 @@ TEST(SphEngine, SphenixDensityAndForceEqualBruteForce) {
     compare_with_brute_force<CubicSpline<3>>(periodic, SphScheme::sphenix);
     compare_with_brute_force<WendlandC2<2>>(periodic, SphScheme::sphenix);
     compare_with_brute_force<QuinticSpline<1>>(periodic, SphScheme::sphenix);
+  }
+}
+
+// XSPH (SPH:xsph_epsilon > 0; Monaghan 1989, eq. 2.6): each particle drifts with
+//   w_i = v_i + epsilon sum_j m_j / rhobar_ij (v_j - v_i) Wbar_ij,
+// rhobar and Wbar the pair means of rho and of W(h_i), W(h_j). The solver's sum (from the
+// force loop of initialise) against this sum over all pairs and periodic images, and one step
+// (everyone active) against x(t) = x(0) + w t with the half-kicked v.
+struct XsphSum {
+  double x = 0, y = 0, z = 0;
+};
+void accumulate(XsphSum& sum, const XsphSum& d) {
+  sum.x += d.x;
+  sum.y += d.y;
+  sum.z += d.z;
+}
+
+template <SphKernel K>
+void compare_xsph_with_brute_force(bool periodic, SphScheme scheme) {
+  constexpr int dim = K::dimension;
+  SCOPED_TRACE(std::string(K::name) + " in " + std::to_string(dim) + "D, " +
+               (periodic ? "periodic" : "open") +
+               (scheme == SphScheme::sphenix ? ", SPHENIX" : ""));
+  const std::size_t n = dim == 1 ? 100 : dim == 2 ? 150 : 180;
+  GasParticles gas = random_gas(n, dim, 1.0, 7u + dim);
+  SphSolverSettings s;
+  s.box.size = {1.0, 1.0, 1.0};
+  s.box.periodic = periodic;
+  s.box.dimension = dim;
+  s.iterate_h = false;
+  s.min_neighbours = 0;
+  s.tree.task_cell_size = 64;
+  s.tree.leaf_size = 8;
+  s.tree.max_top_level_cells = 8;
+  s.sph.kernel = K::choice;
+  if (scheme == SphScheme::sphenix) use_sphenix(s.sph);
+  const double epsilon = 0.5;
+  s.sph.xsph_epsilon = epsilon;
+  s.time.global_time_step = true;  // the first step drifts every particle from t = 0
+  auto solver = make_sph_solver(gas, s);
+  solver->initialise();
+  const SphFields& f = solver->fields();
+  ASSERT_EQ(f.xsph_x.size(), n);
+  GasParticles at_start;
+  solver->predict(0.0, at_start, nullptr);
+  const PositionView pos{at_start.x.data(), at_start.y.data(), at_start.z.data()};
+  double h_max = 0;
+  for (double h : at_start.h) h_max = std::max(h_max, h);
+  const int images =
+      periodic ? static_cast<int>(std::ceil(K::gamma * h_max / s.box.size[0])) : 0;
+  const std::vector<double>& rho = f.rho;  // equal to brute force: the tests above
+  auto xsph = [&](std::size_t i, std::size_t j, const PairSeparation& sep) {
+    const double r = std::sqrt(sep.r2);
+    double W_i, W_j, dW;
+    kernel_value_and_derivative<K>(r, at_start.h[i], W_i, dW);
+    kernel_value_and_derivative<K>(r, at_start.h[j], W_j, dW);
+    const double weight = at_start.mass[j] / (0.5 * (rho[i] + rho[j])) * 0.5 * (W_i + W_j);
+    return XsphSum{weight * (at_start.vx[j] - at_start.vx[i]),
+                   weight * (at_start.vy[j] - at_start.vy[i]),
+                   weight * (at_start.vz[j] - at_start.vz[i])};
+  };
+  std::vector<XsphSum> reference(n);
+  gather_brute_force<XsphSum>(s.box, images, n, pos, xsph,
+                              [&](std::size_t i, const XsphSum& sum) { reference[i] = sum; });
+  double scale = 0;
+  for (const XsphSum& r : reference)
+    scale = std::max({scale, std::abs(r.x), std::abs(r.y), std::abs(r.z)});
+  ASSERT_GT(scale, 0.1);  // random velocities of +-0.5: a correction of that order
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_NEAR(f.xsph_x[i], reference[i].x, 1e-12 * scale) << "particle " << i;
+    ASSERT_NEAR(f.xsph_y[i], reference[i].y, 1e-12 * scale) << "particle " << i;
+    ASSERT_NEAR(f.xsph_z[i], reference[i].z, 1e-12 * scale) << "particle " << i;
+  }
+  // The drift of the first step, by particle id (a rebuild may reorder the particles).
+  std::map<std::uint64_t, std::array<double, 3>> expected;
+  const double t = s.time.timeline.physical_time(solver->next_end());
+  ASSERT_GT(t, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    expected[gas.id[i]] = {at_start.x[i] + (gas.vx[i] + epsilon * reference[i].x) * t,
+                           at_start.y[i] + (gas.vy[i] + epsilon * reference[i].y) * t,
+                           at_start.z[i] + (gas.vz[i] + epsilon * reference[i].z) * t};
+  solver->step(1);
+  ASSERT_EQ(solver->last_step().active, n);
+  double xsph_shift = 0;  // how far XSPH moved the particles, against the bound below
+  for (const XsphSum& r : reference)
+    xsph_shift = std::max(xsph_shift, epsilon * std::abs(r.x) * t);
+  ASSERT_GT(xsph_shift, 1e-5);
+  auto separation = [&](double a, double b, int axis) {
+    const double d = a - b;
+    return periodic ? d - s.box.size[axis] * std::round(d / s.box.size[axis]) : d;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& e = expected.at(gas.id[i]);
+    ASSERT_NEAR(separation(gas.x[i], e[0], 0), 0.0, 1e-13) << "particle id " << gas.id[i];
+    ASSERT_NEAR(separation(gas.y[i], e[1], 1), 0.0, 1e-13) << "particle id " << gas.id[i];
+    ASSERT_NEAR(separation(gas.z[i], e[2], 2), 0.0, 1e-13) << "particle id " << gas.id[i];
+  }
+}
+
+TEST(SphEngine, XsphVelocityAndDriftEqualBruteForce) {
+  for (bool periodic : {false, true}) {
+    compare_xsph_with_brute_force<CubicSpline<3>>(periodic, SphScheme::classic);
+    compare_xsph_with_brute_force<WendlandC2<2>>(periodic, SphScheme::sphenix);
+    compare_xsph_with_brute_force<QuinticSpline<1>>(periodic, SphScheme::classic);
   }
 }
 

@@ -147,25 +147,37 @@ void use_sphenix(SphParameters& p) {
   p.diffusion_alpha = 0.5;
 }
 
+// The settings of the brute-force comparisons: the unit box, the given h kept, small cells.
 template <SphKernel K>
-void compare_with_brute_force(bool periodic, SphScheme scheme = SphScheme::classic) {
-  constexpr int dim = K::dimension;
-  const bool sphenix = scheme == SphScheme::sphenix;
-  SCOPED_TRACE(std::string(K::name) + " in " + std::to_string(dim) + "D, " +
-               (periodic ? "periodic" : "open") + (sphenix ? ", SPHENIX" : ""));
-  const std::size_t n = dim == 1 ? 100 : dim == 2 ? 150 : 180;
-  GasParticles gas = random_gas(n, dim, 1.0, 42u + dim);
+SphSolverSettings comparison_settings(bool periodic, SphScheme scheme) {
   SphSolverSettings s;
   s.box.size = {1.0, 1.0, 1.0};
   s.box.periodic = periodic;
-  s.box.dimension = dim;
+  s.box.dimension = K::dimension;
   s.iterate_h = false;   // compare at the given h
   s.min_neighbours = 0;  // sparse random sets are fine here
   s.tree.task_cell_size = 64;
   s.tree.leaf_size = 8;
   s.tree.max_top_level_cells = 8;
   s.sph.kernel = K::choice;
-  if (sphenix) use_sphenix(s.sph);
+  if (scheme == SphScheme::sphenix) use_sphenix(s.sph);
+  return s;
+}
+
+template <SphKernel K>
+std::string comparison_name(bool periodic, SphScheme scheme) {
+  return std::string(K::name) + " in " + std::to_string(K::dimension) + "D, " +
+         (periodic ? "periodic" : "open") + (scheme == SphScheme::sphenix ? ", SPHENIX" : "");
+}
+
+template <SphKernel K>
+void compare_with_brute_force(bool periodic, SphScheme scheme = SphScheme::classic) {
+  constexpr int dim = K::dimension;
+  const bool sphenix = scheme == SphScheme::sphenix;
+  SCOPED_TRACE(comparison_name<K>(periodic, scheme));
+  const std::size_t n = dim == 1 ? 100 : dim == 2 ? 150 : 180;
+  GasParticles gas = random_gas(n, dim, 1.0, 42u + dim);
+  const SphSolverSettings s = comparison_settings<K>(periodic, scheme);
   auto solver = make_sph_solver(gas, s);
   solver->initialise();  // sorts `gas` into tree order and gives it the first half kick
   const SphFields& f = solver->fields();
@@ -239,22 +251,14 @@ void accumulate(XsphSum& sum, const XsphSum& d) {
 template <SphKernel K>
 void compare_xsph_with_brute_force(bool periodic, SphScheme scheme) {
   constexpr int dim = K::dimension;
-  SCOPED_TRACE(std::string(K::name) + " in " + std::to_string(dim) + "D, " +
-               (periodic ? "periodic" : "open") +
-               (scheme == SphScheme::sphenix ? ", SPHENIX" : ""));
+  SCOPED_TRACE(comparison_name<K>(periodic, scheme));
   const std::size_t n = dim == 1 ? 100 : dim == 2 ? 150 : 180;
   GasParticles gas = random_gas(n, dim, 1.0, 7u + dim);
-  SphSolverSettings s;
-  s.box.size = {1.0, 1.0, 1.0};
-  s.box.periodic = periodic;
-  s.box.dimension = dim;
-  s.iterate_h = false;
-  s.min_neighbours = 0;
-  s.tree.task_cell_size = 64;
-  s.tree.leaf_size = 8;
-  s.tree.max_top_level_cells = 8;
-  s.sph.kernel = K::choice;
-  if (scheme == SphScheme::sphenix) use_sphenix(s.sph);
+  // h of at least two mean spacings: with h kept as given, a particle with no neighbour in
+  // its own support has Omega = 0 (its density is its own term alone), and this seed has one.
+  const double spacing = 1.0 / std::pow(static_cast<double>(n), 1.0 / dim);
+  for (double& h : gas.h) h = std::max(h, 2.0 * spacing);
+  SphSolverSettings s = comparison_settings<K>(periodic, scheme);
   const double epsilon = 0.5;
   s.sph.xsph_epsilon = epsilon;
   s.time.global_time_step = true;  // the first step drifts every particle from t = 0

@@ -16,8 +16,10 @@ using namespace kestrel;
 
 namespace {
 
-// Random particles with h spread over a factor of 10.
-GasParticles random_gas(std::size_t n, int dim, double box_size, unsigned seed) {
+// Random particles with h spread over a factor of 10, from 1 to 10 mean spacings (or from
+// h_min_spacings, if larger).
+GasParticles random_gas(std::size_t n, int dim, double box_size, unsigned seed,
+                        double h_min_spacings = 1.0) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   GasParticles g;
@@ -31,11 +33,20 @@ GasParticles random_gas(std::size_t n, int dim, double box_size, unsigned seed) 
     g.vy[i] = dim > 1 ? unit(rng) - 0.5 : 0.0;
     g.vz[i] = dim > 2 ? unit(rng) - 0.5 : 0.0;
     g.mass[i] = 0.5 + unit(rng);
-    g.h[i] = spacing * std::pow(10.0, unit(rng));  // 1 to 10 mean spacings
+    g.h[i] = spacing * std::max(std::pow(10.0, unit(rng)), h_min_spacings);
     g.u[i] = 1.0 + unit(rng);
     g.id[i] = i + 1;
   }
   return g;
+}
+
+// How many periodic images along each axis a brute-force sum needs: every pair within the
+// largest support (none in an open box).
+template <SphKernel K>
+int periodic_images(const GasParticles& g, const Box& box) {
+  double h_max = 0;
+  for (double h : g.h) h_max = std::max(h_max, h);
+  return box.periodic ? static_cast<int>(std::ceil(K::gamma * h_max / box.size[0])) : 0;
 }
 
 struct BruteForce {
@@ -76,9 +87,7 @@ BruteForce brute_force(const GasParticles& g, const Box& box, const SphSolverSet
                            RelativeVelocity{g.vx[i] - g.vx[j], g.vy[i] - g.vy[j],
                                             g.vz[i] - g.vz[j]});
   };
-  double h_max = 0;
-  for (double h : g.h) h_max = std::max(h_max, h);
-  const int images = box.periodic ? static_cast<int>(std::ceil(K::gamma * h_max / box.size[0])) : 0;
+  const int images = periodic_images<K>(g, box);
   gather_brute_force<DensityIncrement>(box, images, n, pos, density,
                                        [&](std::size_t i, const DensityIncrement& d) {
     b.rho[i] = d.rho;
@@ -253,11 +262,9 @@ void compare_xsph_with_brute_force(bool periodic, SphScheme scheme) {
   constexpr int dim = K::dimension;
   SCOPED_TRACE(comparison_name<K>(periodic, scheme));
   const std::size_t n = dim == 1 ? 100 : dim == 2 ? 150 : 180;
-  GasParticles gas = random_gas(n, dim, 1.0, 7u + dim);
   // h of at least two mean spacings: with h kept as given, a particle with no neighbour in
   // its own support has Omega = 0 (its density is its own term alone), and this seed has one.
-  const double spacing = 1.0 / std::pow(static_cast<double>(n), 1.0 / dim);
-  for (double& h : gas.h) h = std::max(h, 2.0 * spacing);
+  GasParticles gas = random_gas(n, dim, 1.0, 7u + dim, 2.0);
   SphSolverSettings s = comparison_settings<K>(periodic, scheme);
   const double epsilon = 0.5;
   s.sph.xsph_epsilon = epsilon;
@@ -269,10 +276,7 @@ void compare_xsph_with_brute_force(bool periodic, SphScheme scheme) {
   GasParticles at_start;
   solver->predict(0.0, at_start, nullptr);
   const PositionView pos{at_start.x.data(), at_start.y.data(), at_start.z.data()};
-  double h_max = 0;
-  for (double h : at_start.h) h_max = std::max(h_max, h);
-  const int images =
-      periodic ? static_cast<int>(std::ceil(K::gamma * h_max / s.box.size[0])) : 0;
+  const int images = periodic_images<K>(at_start, s.box);
   const std::vector<double>& rho = f.rho;  // equal to brute force: the tests above
   auto xsph = [&](std::size_t i, std::size_t j, const PairSeparation& sep) {
     const double r = std::sqrt(sep.r2);

@@ -1086,9 +1086,11 @@ class SphSolverImpl final : public HydroSolver {
         const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
         const Reach reach{pi.H_squared, support_squared};
         const LeafExtents extents{leaf_box_.data(), leaf_reach_squared_.data()};
-        // The neighbour bin, within the current supports.
+        // The neighbour bin, within the current supports (bin[j] read for every pair and
+        // multiplied by 0 or 1: a load under a condition would keep the lanes scalar).
         auto depth_of = [&](std::size_t j, const PairSeparation& s) {
-          return s.r2 < std::max(pi.H_squared, support_squared[j]) ? bin_depth(bin[j]) : 0.0;
+          return bin_depth(bin[j]) *
+                 (s.r2 < std::max(pi.H_squared, support_squared[j]) ? 1.0 : 0.0);
         };
         ForceIncrement f;
         double neighbour_bin_depth = 0;

@@ -9,7 +9,9 @@
 namespace kestrel {
 
 using IntegerTime = std::int64_t;
-using TimeBin = std::int8_t;
+// 32 bits, not 8: the force gather reads its neighbours' bins in vector lanes, and GCC 12
+// cannot vectorise a gather of 1-byte values.
+using TimeBin = std::int32_t;
 
 inline constexpr int max_time_bin = 56;  // the whole run is one step of the largest bin
 inline constexpr IntegerTime max_integer_time = IntegerTime{1} << max_time_bin;

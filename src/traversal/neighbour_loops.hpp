@@ -8,11 +8,14 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
+#include <type_traits>
 #if defined(__AVX512F__)
 #include <immintrin.h>
 #endif
@@ -129,11 +132,18 @@ inline constexpr std::size_t filter_slack = 8;
 // wait in a small buffer; add() writes unconditionally and keeps an entry only if `keep`, so
 // the filtering loops have no unpredictable branch. Sum is a plain struct of doubles with an
 // accumulate(Sum&, const Sum&) (found by argument-dependent lookup) that adds a pair's
-// increment field by field (maxima by std::max). The increments go straight into the
-// partial sums through it: reading a pair's result back as an array of fields (as this class
-// once did, with std::bit_cast) made GCC store the result in pieces and load it whole, a
-// store-forwarding stall on every pair that took a third of the force loop's time
-// (docs/performance.md).
+// increment field by field (maxima by std::max).
+// The loop over the lanes is what GCC vectorises, one pair per vector element (the results
+// equal the scalar code's to round-off, and do not depend on the threads). What that needs
+// (docs/performance.md, 2026-12-21): the partial sums stored field-major (partial_[f][l]: a
+// struct per lane is a strided group of 7-11 fields, which GCC 12 will not vectorise), a
+// local copy of them in flush_vectors (through `this` they might alias the particle arrays
+// the pair function gathers from), the lane loop kept rolled, and pair functions whose loads
+// are unconditional (GCC 12 cannot vectorise a gather under a mask, nor one of 1-byte values).
+// Each pair's increment goes into the partial sums field by field: reading a pair's result
+// back from memory as an array of fields (as this class once did) made GCC store the result
+// in pieces and load it whole, a store-forwarding stall on every pair that took a third of
+// the scalar force loop's time (docs/performance.md).
 template <class Sum>
 class LaneSums {
  public:
@@ -179,7 +189,7 @@ class LaneSums {
     n_ = padded;
     flush_vectors(i, pair);
     Sum total{};
-    for (int l = 0; l < lanes; ++l) accumulate(total, partial_[l]);
+    for (int l = 0; l < lanes; ++l) accumulate(total, lane_partial(l));
     return total;
   }
 
@@ -189,12 +199,21 @@ class LaneSums {
   template <class Pair>
   void flush_vectors(std::size_t i, Pair& pair) {
     const int whole = n_ / lanes * lanes;
+    alignas(64) double partial[sum_fields][lanes];  // local: no aliasing with the particles
+    std::memcpy(partial, partial_, sizeof partial);
     for (int k0 = 0; k0 < whole; k0 += lanes)
+#pragma GCC unroll 1  // unrolled, the lanes would be left to the (failing) SLP vectoriser
       for (int l = 0; l < lanes; ++l) {
         const int k = k0 + l;
-        accumulate(partial_[l], pair(i, std::size_t{index_[k]},
-                                     PairSeparation{dx_[k], dy_[k], dz_[k], r2_[k]}));
+        std::array<double, sum_fields> fields;
+        for (int f = 0; f < sum_fields; ++f) fields[f] = partial[f][l];
+        Sum acc = std::bit_cast<Sum>(fields);
+        accumulate(acc, pair(i, std::size_t{index_[k]},
+                             PairSeparation{dx_[k], dy_[k], dz_[k], r2_[k]}));
+        fields = std::bit_cast<std::array<double, sum_fields>>(acc);
+        for (int f = 0; f < sum_fields; ++f) partial[f][l] = fields[f];
       }
+    std::memcpy(partial_, partial, sizeof partial);
     for (int k = whole; k < n_; ++k) {
       index_[k - whole] = index_[k];
       dx_[k - whole] = dx_[k];
@@ -208,7 +227,16 @@ class LaneSums {
   static constexpr int room = capacity + lanes + static_cast<int>(filter_slack);
   alignas(64) std::uint32_t index_[room];
   alignas(64) double dx_[room], dy_[room], dz_[room], r2_[room];
-  Sum partial_[lanes] = {};
+  static constexpr int sum_fields = static_cast<int>(sizeof(Sum) / sizeof(double));
+  static_assert(sizeof(Sum) == sum_fields * sizeof(double) &&
+                std::is_trivially_copyable_v<Sum>, "Sum must be a plain struct of doubles");
+  // Lane l's partial sum as a Sum.
+  Sum lane_partial(int l) const {
+    std::array<double, sum_fields> fields;
+    for (int f = 0; f < sum_fields; ++f) fields[f] = partial_[f][l];
+    return std::bit_cast<Sum>(fields);
+  }
+  alignas(64) double partial_[sum_fields][lanes] = {};
   int n_ = 0;
 };
 

@@ -296,8 +296,11 @@ constexpr SphenixForceIncrement sphenix_force_pair(const PairSeparation& s,
   SphenixForceIncrement out;
   out.force = assemble_force_pair<K, with_xsph>(s, k, i, j, m_j, v, Pi, v_sig, 0.5 * rho_sum);
   const double P_sum = di.P + dj.P;
+  // 0 when P_i = P_j = 0; the guard is on the divisor, not the quotient, so that
+  // alpha_diff_j is read for every pair (a read under a condition would keep the gather's
+  // lanes scalar, neighbour_loops.hpp).
   const double alpha_D =
-      P_sum > 0.0 ? (di.P * di.alpha_diff + dj.P * dj.alpha_diff) / P_sum : 0.0;
+      (di.P * di.alpha_diff + dj.P * dj.alpha_diff) / (P_sum > 0.0 ? P_sum : 1.0);
   const double v_D =
       0.5 * (std::sqrt(2.0 * std::abs(di.P - dj.P) / rho_sum) + std::abs(k.v_dot_x) * k.r_inv);
   out.force.du_dt +=

@@ -1075,10 +1075,9 @@ class SphSolverImpl final : public HydroSolver {
     const IntegerTime* ti_begin = fields_.ti_begin.data();
     const IntegerTime* ti_end = fields_.ti_end.data();
     const double* support_squared = fields_.support_squared.data();
-    thread_local std::vector<LeafNeighbour> shorter_step_neighbours;
+    thread_local NeighbourCandidates kick_pairs;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
-      if (consistent_kick_) shorter_step_leaves(leaf, shorter_step_neighbours);
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         if (!is_active(i)) continue;
@@ -1092,14 +1091,37 @@ class SphSolverImpl final : public HydroSolver {
           return bin_depth(bin[j]) *
                  (s.r2 < std::max(pi.H_squared, support_squared[j]) ? 1.0 : 0.0);
         };
+        // The neighbour-consistent kick: only an active neighbour with a shorter step read
+        // i's old factors for longer than i's own trapezoid gives them, so only such pairs
+        // have something to correct. The force's walk over the neighbour list collects them
+        // (kick_pairs): from the active leaves holding a step shorter than i's, the particles
+        // active with a shorter step within the support of i's previous density loop too
+        // (whose pairs its neighbours took during the step; outside both current supports a
+        // pair adds no force now, so the force's own sum keeps to those).
+        const IntegerTime step_i = ti_end[i] - ti_begin[i];
+        const bool correct_kick = consistent_kick_ && step_i > 0;
+        const auto step = static_cast<double>(step_i);
+        const double seen_squared = correct_kick ? seen_support_squared(i) : 0.0;
+        const Reach seen_reach{std::max(pi.H_squared, seen_squared), support_squared};
+        auto shorter_step_leaf = [&](std::int32_t n) {
+          return leaf_active_[n] && leaf_shortest_step_[n] < step;
+        };
+        auto gather = [&]<class Sum>(auto&& pair) {
+          return correct_kick
+                     ? gather_particle_and_collect<Sum>(
+                           tree_, tree_.leaf_neighbours(leaf), i, positions(), reach, extents,
+                           pair, seen_reach, shorter_step_leaf, active_step_.data(), step,
+                           kick_pairs)
+                     : gather_particle<Sum>(tree_, tree_.leaf_neighbours(leaf), i,
+                                            positions(), reach, extents, pair);
+        };
         ForceIncrement f;
         double neighbour_bin_depth = 0;
         if constexpr (with_switches) {
           using Sum = ForceAndNeighbourBin<SphenixForceIncrement>;
           const DissipationParticle di = dissipation_particle_of(i);
           const double beta = visc_.beta;
-          const Sum sum = gather_particle<Sum>(
-              tree_, tree_.leaf_neighbours(leaf), i, positions(), reach, extents,
+          const Sum sum = gather.template operator()<Sum>(
               [&](std::size_t, std::size_t j, const PairSeparation& s) {
                 return Sum{sphenix_force_pair<K, with_xsph>(
                                s, pi, di, force_particle_of(j), dissipation_particle_of(j),
@@ -1112,8 +1134,7 @@ class SphSolverImpl final : public HydroSolver {
           neighbour_bin_depth = sum.neighbour_bin_depth;
         } else {
           using Sum = ForceAndNeighbourBin<ForceIncrement>;
-          const Sum sum = gather_particle<Sum>(
-              tree_, tree_.leaf_neighbours(leaf), i, positions(), reach, extents,
+          const Sum sum = gather.template operator()<Sum>(
               [&](std::size_t, std::size_t j, const PairSeparation& s) {
                 return Sum{force_pair<K, with_xsph>(
                                s, pi, force_particle_of(j), m[j],
@@ -1136,27 +1157,9 @@ class SphSolverImpl final : public HydroSolver {
         fields_.min_neighbour_bin[i] = static_cast<TimeBin>(bin_of_depth(neighbour_bin_depth));
         reports_[c].interactions += static_cast<std::uint64_t>(f.count);
         if (consistent_kick_) {
-          // Only an active neighbour with a shorter step read i's old factors for longer
-          // than i's own trapezoid gives them: otherwise nothing to correct. So the gather
-          // visits only the leaves holding an active particle of step shorter than i's
-          // (from the leaf's list of those, shorter_step_leaves: about half of the
-          // particles at 64^3 Sedov have none in reach), and only such particles pass its
-          // distance filter. It reaches the support of i's previous density loop too (whose
-          // pairs its neighbours took during the step; outside both current supports a pair
-          // adds no force now, so the force gather above keeps to those).
-          const IntegerTime step_i = ti_end[i] - ti_begin[i];
-          const LeafExtents shorter_steps{.box = leaf_box_.data(),
-                                          .max_reach_squared = leaf_reach_squared_.data(),
-                                          .visit_key = leaf_shortest_step_.data(),
-                                          .visit_below = static_cast<double>(step_i),
-                                          .particle_key = active_step_.data()};
-          const Reach seen_reach{std::max(pi.H_squared, seen_support_squared(i)),
-                                 support_squared};
-          const KickCorrection k =
-              step_i > 0 && !shorter_step_neighbours.empty()
-                  ? kick_correction<with_switches>(i, shorter_step_neighbours, pi, seen_reach,
-                                                   shorter_steps, step_i)
-                  : KickCorrection{};
+          const KickCorrection k = correct_kick
+                                       ? kick_correction<with_switches>(i, kick_pairs, pi, step)
+                                       : KickCorrection{};
           fields_.kick_correction_ax[i] = k.ax;
           fields_.kick_correction_ay[i] = k.ay;
           fields_.kick_correction_az[i] = k.az;
@@ -1164,19 +1167,6 @@ class SphSolverImpl final : public HydroSolver {
         }
       }
     }
-  }
-
-  // The entries of `leaf`'s neighbour list, in its order, that hold an active particle whose
-  // step is shorter than the longest of the leaf's active particles: the only leaves where the
-  // kick correction of one of them finds pairs (once per leaf, not per particle).
-  void shorter_step_leaves(const Leaf& leaf, std::vector<LeafNeighbour>& out) const {
-    out.clear();
-    double longest = 0.0;
-    for (std::int32_t i = leaf.begin; i < leaf.end; ++i)
-      if (is_active(static_cast<std::size_t>(i)))
-        longest = std::max(longest, active_step_[static_cast<std::size_t>(i)]);
-    for (const LeafNeighbour& nb : tree_.leaf_neighbours(leaf))
-      if (leaf_active_[nb.leaf] && leaf_shortest_step_[nb.leaf] < longest) out.push_back(nb);
   }
 
   double seen_support_squared(std::size_t i) const {
@@ -1191,11 +1181,10 @@ class SphSolverImpl final : public HydroSolver {
   // takes the pair with w F_now + (1 - w) F_seen, w = min(1, step_j / step_i), F being what
   // j adds to i's acceleration and du/dt with i's factors (j's are the same in both): the
   // correction is the sum of (1 - w) (F_seen - F_now) over the active neighbours.
+  // `pairs`: those neighbours, collected by the force's walk (compute_force_with).
   template <bool with_switches>
-  KickCorrection kick_correction(std::size_t i, std::span<const LeafNeighbour> neighbours,
-                                 const ForceParticle<K>& now_i,
-                                 const Reach& reach, const LeafExtents& extents,
-                                 IntegerTime step_i) const {
+  KickCorrection kick_correction(std::size_t i, const NeighbourCandidates& pairs,
+                                 const ForceParticle<K>& now_i, double step) const {
     const double* m = gas_.mass.data();
     const double* vx = fields_.vx_pred.data();
     const double* vy = fields_.vy_pred.data();
@@ -1209,18 +1198,17 @@ class SphSolverImpl final : public HydroSolver {
                                   fields_.seen_c[i],
                                   fields_.seen_balsara[i]};
     const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
-    const double step = static_cast<double>(step_i);
     const DissipationParticle now_d =
         sphenix_ ? dissipation_particle_of(i) : DissipationParticle{};
     const DissipationParticle seen_d{sphenix_ ? fields_.seen_alpha_visc[i] : 0.0,
                                      sphenix_ ? fields_.seen_alpha_diff[i] : 0.0, now_d.u,
                                      fields_.seen_P[i]};
-    return gather_particle<KickCorrection>(
-        tree_, neighbours, i, positions(), reach, extents,
+    return gather_candidates<KickCorrection>(
+        pairs, i, std::numeric_limits<double>::infinity(),
         [&](std::size_t, std::size_t j, const PairSeparation& s) {
           // Only neighbours whose steps end now (a neighbour woken earlier may have a
-          // shorter step that runs on: it is left out) and are shorter than i's pass the
-          // gather's filter (extents.particle_key): j tiles i's step.
+          // shorter step that runs on: it is left out) and are shorter than i's were
+          // collected (by active_step_): j tiles i's step.
           const double stale = 1.0 - active_step_[j] / step;
           const RelativeVelocity v{vxi - vx[j], vyi - vy[j], vzi - vz[j]};
           const ForceParticle<K> pj = force_particle_of(j);

@@ -140,6 +140,9 @@ inline constexpr std::size_t filter_slack = 8;
 // local copy of them in flush_vectors (through `this` they might alias the particle arrays
 // the pair function gathers from), the lane loop kept rolled, and pair functions whose loads
 // are unconditional (GCC 12 cannot vectorise a gather under a mask, nor one of 1-byte values).
+// An edit can undo it silently: compile tasks/sph_solver_3d.cpp with -fopt-info-vec-optimized
+// and look for "loop vectorized" at the lane loop's line (-fdump-tree-vect-details says why
+// not; the truncated Gaussian's lanes stay scalar, its expm1 has no vector version).
 // Each pair's increment goes into the partial sums field by field: reading a pair's result
 // back from memory as an array of fields (as this class once did) made GCC store the result
 // in pieces and load it whole, a store-forwarding stall on every pair that took a third of
@@ -325,6 +328,46 @@ inline void collect_candidates(const CellTree& tree, const Leaf& leaf, std::size
                                        nullptr, out.index.data(), out.dx.data(), out.dy.data(),
                                        out.dz.data(), out.r2.data(), out.size);
       });
+}
+
+// gather_particle, and in the same walk over the neighbour list the collection into `out` of
+// a second, sparser set of neighbours for a later sum: the particles j of the leaves n that
+// collect_leaf(n) admits with r2 < max(collect.squared_i, collect.squared_of[j]) and
+// key[j] < key_below. Each leaf's box is tested once for both, and its particles' positions
+// are read while they are in cache. `out` holds what gather_particle with the collection's
+// reach, leaves and keys would sum over, in its order, so gather_candidates over it with an
+// infinite reach gives that sum bitwise (the neighbour-consistent kick's, which this saves a
+// second walk: docs/performance.md).
+template <class Sum, class Pair, class CollectLeaf>
+[[gnu::always_inline]] inline Sum gather_particle_and_collect(
+    const CellTree& tree, std::span<const LeafNeighbour> neighbours, std::size_t i,
+    PositionView pos, const Reach& reach, const LeafExtents& extents, Pair&& pair,
+    const Reach& collect, CollectLeaf&& collect_leaf, const double* key, double key_below,
+    NeighbourCandidates& out) {
+  LaneSums<Sum> sums;
+  out.size = 0;
+  out.reach_squared = collect.squared_i;
+  const double xi = pos.x[i], yi = pos.y[i], zi = pos.z[i];
+  const auto leaves = tree.leaves();
+  for (const LeafNeighbour& nb : neighbours) {
+    const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
+    const double leaf_max = extents.max_reach_squared ? extents.max_reach_squared[nb.leaf] : 0.0;
+    const double d2 = point_box_distance_squared(sx, sy, sz, extents.box[nb.leaf]);
+    const Leaf& other = leaves[nb.leaf];
+    const bool visit = !extents.visit_key || extents.visit_key[nb.leaf] < extents.visit_below;
+    if (visit && d2 < std::max(reach.squared_i, leaf_max))
+      sums.add_within_reach(i, sx, sy, sz, pos, other.begin, other.end, reach.squared_i,
+                            reach.squared_of, extents.particle_key, extents.visit_below, pair);
+    if (d2 < std::max(collect.squared_i, leaf_max) && collect_leaf(nb.leaf)) {
+      out.make_room(out.size + static_cast<std::size_t>(other.end - other.begin) +
+                    filter_slack);
+      out.size = filter_within_reach(sx, sy, sz, pos, other.begin, other.end, collect.squared_i,
+                                     collect.squared_of, out.index.data(), out.dx.data(),
+                                     out.dy.data(), out.dz.data(), out.r2.data(), out.size, key,
+                                     key_below);
+    }
+  }
+  return sums.total(i, pair);
 }
 
 // gather_particle for a one-sided reach (Reach{reach_squared}, reach_squared at most the

@@ -346,7 +346,7 @@ template <class Sum, class Pair, class CollectLeaf>
     NeighbourCandidates& out) {
   LaneSums<Sum> sums;
   out.size = 0;
-  out.reach_squared = collect.squared_i;
+  out.reach_squared = -1.0;  // filtered by keys too: not the candidates of any one-sided reach
   const double xi = pos.x[i], yi = pos.y[i], zi = pos.z[i];
   const auto leaves = tree.leaves();
   for (const LeafNeighbour& nb : neighbours) {

@@ -483,10 +483,12 @@ class SphSolverImpl final : public HydroSolver {
         for (std::uint32_t& i : changed_trajectories_) i = new_index[i];
       }
       for (std::size_t i = 0; i < n; ++i) radius[i] = K::gamma * gas_.h[i];
+      tree_.finish(gas_.x, gas_.y, gas_.z, radius);
+      entries_after_sort_ = tree_.neighbour_entries();
+      std::fill(fields_.drift_since_rebuild.begin(), fields_.drift_since_rebuild.end(), 0.0);
+    } else {
+      refresh_moved_leaves(radius);
     }
-    tree_.finish(gas_.x, gas_.y, gas_.z, radius);
-    if (sort) entries_after_sort_ = tree_.neighbour_entries();
-    std::fill(fields_.drift_since_rebuild.begin(), fields_.drift_since_rebuild.end(), 0.0);
     const std::size_t nl = tree_.leaves().size();
     leaf_box_.resize(nl);
     leaf_reach_squared_.resize(nl);
@@ -504,6 +506,8 @@ class SphSolverImpl final : public HydroSolver {
       st.ti_drift = now_;
       st.ti_end_min = earliest_end(c);
       st.max_speed = max_drift_speed(c);
+      for (std::int32_t i = cells[c].begin; i < cells[c].end; ++i)
+        st.max_drift = std::max(st.max_drift, fields_.drift_since_rebuild[i]);
       st.drift_allowed = INFINITY;
       for (std::int32_t l = cells[c].leaf_begin; l < cells[c].leaf_end; ++l)
         st.drift_allowed = std::min(st.drift_allowed, leaves[l].drift_allowed);
@@ -520,6 +524,39 @@ class SphSolverImpl final : public HydroSolver {
     needed_cells_.clear();
     ids_.assign(nc, CellTasks{});
     ++rebuilds_;
+  }
+
+  // A rebuild that keeps the tree refreshes only the leaves whose particles drifted more than
+  // `unchanged_fraction` of the leaf's allowance since their last refresh, or whose planned
+  // radius changed at all; the others keep their boxes, radii and neighbour lists, and their
+  // particles' drift since then still counts against the allowance (so a kept box is as good
+  // as a new one: the lists were made with it, and its particles stay within the allowance
+  // of it). A kept radius is exactly the one a full refresh would give, since it is also the
+  // ghost's cap on h (one kept within 0.1 % changed Noh 2D's first h iteration at round-off);
+  // so runs are bitwise those of a full refresh. In a blast wave most of the box is at rest:
+  // in the 64^3 Sedov blast a refresh keeps 60-99.7 % of the leaves (89 % on average), and
+  // 28-98 % of the task cells keep their lists (76 %; those around a refreshed leaf are
+  // redone too): the lists' time falls from 0.83 to 0.45 s of the run (docs/performance.md,
+  // 2026-12-21 evening).
+  void refresh_moved_leaves(std::span<const double> radius) {
+    constexpr double unchanged_fraction = 1e-3;
+    const auto leaves = tree_.leaves();
+    leaf_changed_.resize(leaves.size());
+    const double margin = settings_.tree.radius_margin;
+    tbb::parallel_for(std::size_t{0}, leaves.size(), [&](std::size_t l) {
+      const Leaf& leaf = leaves[l];
+      double drifted = 0.0, r = 0.0;
+      for (std::int32_t i = leaf.begin; i < leaf.end; ++i) {
+        drifted = std::max(drifted, fields_.drift_since_rebuild[i]);
+        r = std::max(r, radius[i]);
+      }
+      const bool changed =
+          drifted > unchanged_fraction * leaf.drift_allowed || margin * r != leaf.radius;
+      leaf_changed_[l] = changed ? 1 : 0;
+      if (changed)
+        for (std::int32_t i = leaf.begin; i < leaf.end; ++i) fields_.drift_since_rebuild[i] = 0.0;
+    });
+    tree_.refresh(gas_.x, gas_.y, gas_.z, radius, leaf_changed_);
   }
 
   // Whether a rebuild sorts the particles into a new tree, or keeps the tree (the same
@@ -1451,6 +1488,7 @@ class SphSolverImpl final : public HydroSolver {
   std::vector<double> rebuild_radius_;
   std::vector<std::size_t> rebuild_order_;
   std::vector<std::uint8_t> cell_active_, cell_needed_, leaf_active_;
+  std::vector<std::uint8_t> leaf_changed_;  // refresh_moved_leaves' flags
   // Per leaf, the shortest step (ticks) among its active particles (written by the ghost of
   // its cell; read with leaf_active_): the neighbour-consistent kick's search.
   std::vector<double> leaf_shortest_step_;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -443,11 +444,13 @@ TEST(CellTree, LeafNeighbourListsEqualBruteForce) {
       params.max_top_level_cells = 6;
       std::vector<std::size_t> order;
       CellTree tree;
-      // Three times: a fresh tree; one built in the storage of the first (CellTree::build's
-      // `recycled`) after the particles moved and their radii changed; and that tree again,
-      // finished without a new sort after the particles moved on (the SPH solver's refresh),
-      // unwrapped and out of their top-level cells.
-      for (int pass = 0; pass < 3; ++pass) {
+      // Four times: a fresh tree; one built in the storage of the first (CellTree::build's
+      // `recycled`) after the particles moved and their radii changed; that tree again,
+      // finished without a new sort after the particles moved on (as the SPH solver's rebuild
+      // without a sort), unwrapped and out of their top-level cells; and once more after only
+      // the particles of the leaves on one side moved and changed radii, refreshed for those
+      // leaves only (CellTree::refresh), which must give what a full finish gives.
+      for (int pass = 0; pass < 4; ++pass) {
         if (pass == 1)
           for (std::size_t i = 100; i < n; ++i) {
             x[i] = std::fmod(x[i] + 0.05 * unit(rng), box.size[0]);
@@ -461,7 +464,7 @@ TEST(CellTree, LeafNeighbourListsEqualBruteForce) {
             for (std::size_t i = 0; i < n; ++i) a[i] = old[order[i]];
           };
           reorder(x), reorder(y), reorder(z), reorder(r);
-        } else {
+        } else if (pass == 2) {
           for (std::size_t i = 0; i < n; ++i) {
             if (x[i] == 0.3 * (dim == 3) && y[i] == x[i]) continue;  // the clump stays
             x[i] += 0.2 * (unit(rng) - 0.5);
@@ -483,7 +486,49 @@ TEST(CellTree, LeafNeighbourListsEqualBruteForce) {
           }
           EXPECT_GT(outside, 50u);
         }
-        tree.finish(x, y, z, r);
+        if (pass < 3) {
+          tree.finish(x, y, z, r);
+        } else {
+          const auto before = tree.leaves();
+          std::vector<std::uint8_t> changed(before.size(), 0);
+          for (std::size_t l = 0; l < before.size(); ++l) {
+            if (x[before[l].begin] > 0.1) continue;
+            changed[l] = 1;
+            // Some leaves jump away: only their old neighbours' lists still name them.
+            const double jump = l % 8 == 0 ? 0.3 : 0.0;
+            for (std::int32_t i = before[l].begin; i < before[l].end; ++i) {
+              x[i] += jump + 0.02 * (unit(rng) - 0.5);
+              y[i] += 0.02 * (unit(rng) - 0.5);
+              if (dim == 3) z[i] += 0.02 * (unit(rng) - 0.5);
+              r[i] *= 0.3 + unit(rng);
+            }
+          }
+          CellTree full = tree;
+          full.finish(x, y, z, r);
+          tree.refresh(x, y, z, r, changed);
+          // Some cells were left alone (else this pass tests nothing new), some redone.
+          EXPECT_LT(tree.lists_redone(), tree.task_cells().size() * 19 / 20);
+          EXPECT_GT(tree.lists_redone(), tree.task_cells().size() / 10);
+          ASSERT_EQ(tree.neighbour_entries(), full.neighbour_entries());
+          for (std::size_t l = 0; l < tree.leaves().size(); ++l) {
+            const Leaf& a = tree.leaves()[l];
+            const Leaf& b = full.leaves()[l];
+            EXPECT_EQ(a.radius, b.radius);
+            EXPECT_EQ(tree.nodes()[a.node].box.lo, full.nodes()[b.node].box.lo);
+            EXPECT_EQ(tree.nodes()[a.node].box.hi, full.nodes()[b.node].box.hi);
+            const auto la = tree.leaf_neighbours(a), lb = full.leaf_neighbours(b);
+            ASSERT_EQ(la.size(), lb.size()) << "leaf " << l;
+            for (std::size_t k = 0; k < la.size(); ++k) {
+              EXPECT_EQ(la[k].leaf, lb[k].leaf);
+              EXPECT_EQ(la[k].shift, lb[k].shift);
+            }
+          }
+          for (std::size_t c = 0; c < tree.task_cells().size(); ++c) {
+            const auto na = tree.task_cell_neighbours(tree.task_cells()[c]);
+            const auto nb = full.task_cell_neighbours(full.task_cells()[c]);
+            EXPECT_TRUE(std::equal(na.begin(), na.end(), nb.begin(), nb.end())) << "cell " << c;
+          }
+        }
         const auto leaves = tree.leaves();
         const auto nodes = tree.nodes();
         ASSERT_GT(tree.task_cells().size(), 10u);

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -11,6 +12,50 @@ namespace kestrel {
 
 namespace {
 constexpr int max_depth = 40;
+
+// The gap between two intervals along one axis (0 when they overlap).
+[[gnu::always_inline]] inline double interval_gap(double lo_a, double hi_a, double lo_b,
+                                                  double hi_b) {
+  return std::max(0.0, std::max(lo_b - hi_a, lo_a - hi_b));
+}
+
+// A limit widened by more than the rounding of a distance between boxes, for the tests that
+// must keep a superset of the leaf test's pairs (the candidates; a refresh's cells to redo):
+// the leaf test from either side of a pair, and the node tests, round differently in the
+// last bits. `scale` bounds the coordinates (and shifts) the distances come from.
+inline double with_rounding_slack(double limit, double scale) {
+  return limit * (1.0 + 1e-12) + 1e-12 * scale;
+}
+
+// The leaf test of one leaf (its box b, radius and drift allowance) against k candidates,
+// given as arrays in c (8 k doubles: the candidates' shifted boxes' lo x, y, z and hi x, y,
+// z, their radii, their drift allowances), with the arithmetic of box_distance: keep[j]
+// whether candidate j passes, or-ed into kept[j]; with `marking`, the test widened by
+// rounding slack or-ed into near[j]. A function of its own so that the arrays are restrict
+// parameters: GCC ignores restrict on local pointers, and without it the byte stores might
+// alias the candidates' arrays, which kept the loop scalar (docs/performance.md).
+void test_leaf(const BoundingBox& b, double radius_a, double drift_a, std::size_t k,
+               const double* __restrict c, std::uint8_t* __restrict keep,
+               std::uint8_t* __restrict kept, std::uint8_t* __restrict near,
+               std::uint8_t marking, double slack_scale) {
+  const double lo_x = b.lo[0], lo_y = b.lo[1], lo_z = b.lo[2];
+  const double hi_x = b.hi[0], hi_y = b.hi[1], hi_z = b.hi[2];
+  for (std::size_t j = 0; j < k; ++j) {
+    const double gx = interval_gap(lo_x, hi_x, c[j], c[3 * k + j]);
+    const double gy = interval_gap(lo_y, hi_y, c[k + j], c[4 * k + j]);
+    const double gz = interval_gap(lo_z, hi_z, c[2 * k + j], c[5 * k + j]);
+    double d2 = 0.0;
+    d2 += gx * gx;
+    d2 += gy * gy;
+    d2 += gz * gz;
+    const double distance = std::sqrt(d2);
+    const double limit = std::max(radius_a, c[6 * k + j]) + drift_a + c[7 * k + j];
+    keep[j] = distance <= limit ? 1 : 0;
+    kept[j] |= keep[j];
+    const bool close = distance <= with_rounding_slack(limit, slack_scale);
+    near[j] = static_cast<std::uint8_t>(near[j] | (marking & (close ? 1 : 0)));
+  }
+}
 }  // namespace
 
 double box_distance(const BoundingBox& a, const BoundingBox& b,
@@ -33,6 +78,7 @@ CellTree CellTree::build(const Box& box, std::span<const double> x, std::span<co
   t.leaves_.clear();
   t.task_cells_.clear();
   t.task_neighbours_.clear();
+  t.lists_current_ = false;
   t.box_ = box;
   t.params_ = params;
   double max_radius = 0.0;
@@ -156,9 +202,23 @@ void CellTree::split(std::int32_t node_index, std::span<const double> x,
 
 void CellTree::finish(std::span<const double> x, std::span<const double> y,
                       std::span<const double> z, std::span<const double> radius) {
-  leaf_of_particle_.assign(x.size(), 0);
+  update(x, y, z, radius, {});
+}
+
+void CellTree::refresh(std::span<const double> x, std::span<const double> y,
+                       std::span<const double> z, std::span<const double> radius,
+                       std::span<const std::uint8_t> changed) {
+  update(x, y, z, radius, lists_current_ ? changed : std::span<const std::uint8_t>{});
+}
+
+void CellTree::update(std::span<const double> x, std::span<const double> y,
+                      std::span<const double> z, std::span<const double> radius,
+                      std::span<const std::uint8_t> changed) {
+  const bool full = changed.empty();
+  if (full) leaf_of_particle_.assign(x.size(), 0);
   // Each leaf writes only itself, its node and its particles' entries.
   tbb::parallel_for(std::size_t{0}, leaves_.size(), [&](std::size_t l) {
+    if (!full && !changed[l]) return;
     Leaf& leaf = leaves_[l];
     TreeNode& node = nodes_[leaf.node];
     BoundingBox b;
@@ -166,7 +226,7 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
     b.hi.fill(std::numeric_limits<double>::lowest());
     double r = 0.0;
     for (std::int32_t i = leaf.begin; i < leaf.end; ++i) {
-      leaf_of_particle_[i] = static_cast<std::int32_t>(l);
+      if (full) leaf_of_particle_[i] = static_cast<std::int32_t>(l);
       const std::array<double, 3> p{x[i], y[i], z[i]};
       for (int d = 0; d < 3; ++d) {
         b.lo[d] = std::min(b.lo[d], p[d]);
@@ -190,15 +250,17 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
       if (child.begin == child.end) continue;
       if (first) {
         node.box = child.box;
+        node.max_radius = child.max_radius;
+        node.max_drift = child.max_drift;
         first = false;
       } else {
         for (int d = 0; d < 3; ++d) {
           node.box.lo[d] = std::min(node.box.lo[d], child.box.lo[d]);
           node.box.hi[d] = std::max(node.box.hi[d], child.box.hi[d]);
         }
+        node.max_radius = std::max(node.max_radius, child.max_radius);
+        node.max_drift = std::max(node.max_drift, child.max_drift);
       }
-      node.max_radius = std::max(node.max_radius, child.max_radius);
-      node.max_drift = std::max(node.max_drift, child.max_drift);
     }
   }
 
@@ -236,8 +298,24 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
   // parallel, into lists kept from the last tree, where they stay: a leaf's range points into
   // its task cell's list, so nothing is copied (a copy into one array cost 2.5 ms of a 64^3
   // rebuild).
+  // The coordinates' (and shifts') bound for the supersets' rounding slack.
+  double scale = std::max({box_.size[0], box_.size[1], box_.size[2]});
+  for (int c = 0; c < grid_.cell_count(); ++c) {
+    const TreeNode& root = nodes_[c];
+    if (root.begin == root.end) continue;
+    for (int d = 0; d < 3; ++d)
+      scale = std::max({scale, std::abs(root.box.lo[d]), std::abs(root.box.hi[d])});
+  }
+  slack_scale_ = scale;
   if (lists_.size() < task_cells_.size()) lists_.resize(task_cells_.size());
-  tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
+  // A refresh (changed leaves given) redoes the lists of the task cells that hold a changed
+  // leaf, and then of those whose lists may now differ: a cell whose list holds a changed
+  // leaf, or that holds a leaf within the (rounding-widened) test of a changed one. The test
+  // is symmetric but for rounding, so no other list can have changed; the other cells keep
+  // theirs, which are what a full pass would give.
+  std::vector<std::uint8_t>& redo = redo_scratch_;
+  if (!full) redo.assign(task_cells_.size(), 0);
+  auto redo_cell = [&](std::size_t c) {
     const TaskCell& tc = task_cells_[c];
     CellLists& lists = lists_[c];
     lists.found.clear();
@@ -245,8 +323,9 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
     if (tc.leaf_begin == tc.leaf_end) return;
     const TreeNode& cell = nodes_[tc.node];
     std::vector<LeafNeighbour> candidates;
-    const double reach =
-        std::max(cell.max_radius, global_radius) + cell.max_drift + global_drift + overhang;
+    const double reach = with_rounding_slack(
+        std::max(cell.max_radius, global_radius) + cell.max_drift + global_drift + overhang,
+        scale);
     std::array<int, 3> first{0, 0, 0}, last{0, 0, 0};
     for (int d = 0; d < dim; ++d) {
       first[d] = static_cast<int>(std::floor((cell.box.lo[d] - reach) / w[d]));
@@ -295,35 +374,18 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
       a[6 * k + j] = other.radius;
       a[7 * k + j] = other.drift_allowed;
     }
-    const double* __restrict const clo_x = a;
-    const double* __restrict const clo_y = a + k;
-    const double* __restrict const clo_z = a + 2 * k;
-    const double* __restrict const chi_x = a + 3 * k;
-    const double* __restrict const chi_y = a + 4 * k;
-    const double* __restrict const chi_z = a + 5 * k;
-    const double* __restrict const cradius = a + 6 * k;
-    const double* __restrict const cdrift = a + 7 * k;
-    std::uint8_t* __restrict const keep = keep_flags.data();
-    thread_local std::vector<std::uint8_t> kept_flags;
+    std::uint8_t* const keep = keep_flags.data();
+    thread_local std::vector<std::uint8_t> kept_flags, near_flags;
     kept_flags.assign(k, 0);
-    std::uint8_t* __restrict const kept = kept_flags.data();  // by any of the cell's leaves
+    near_flags.assign(k, 0);
+    std::uint8_t* const kept = kept_flags.data();  // by any of the cell's leaves
+    // In a refresh, within the widened test of a changed leaf of the cell: the candidates
+    // whose cells' lists are redone too.
+    std::uint8_t* const near = near_flags.data();
     for (std::int32_t l = tc.leaf_begin; l < tc.leaf_end; ++l) {
       const Leaf& leaf = leaves_[l];
-      const BoundingBox& b = nodes_[leaf.node].box;
-      const double lo_x = b.lo[0], lo_y = b.lo[1], lo_z = b.lo[2];
-      const double hi_x = b.hi[0], hi_y = b.hi[1], hi_z = b.hi[2];
-      const double radius_a = leaf.radius, drift_a = leaf.drift_allowed;
-      for (std::size_t j = 0; j < k; ++j) {
-        const double gx = std::max(0.0, std::max(clo_x[j] - hi_x, lo_x - chi_x[j]));
-        const double gy = std::max(0.0, std::max(clo_y[j] - hi_y, lo_y - chi_y[j]));
-        const double gz = std::max(0.0, std::max(clo_z[j] - hi_z, lo_z - chi_z[j]));
-        double d2 = 0.0;
-        d2 += gx * gx;
-        d2 += gy * gy;
-        d2 += gz * gz;
-        keep[j] = std::sqrt(d2) <= std::max(radius_a, cradius[j]) + drift_a + cdrift[j];
-        kept[j] |= keep[j];
-      }
+      test_leaf(nodes_[leaf.node].box, leaf.radius, leaf.drift_allowed, k, a, keep, kept, near,
+                !full && changed[static_cast<std::size_t>(l)] ? 1 : 0, scale);
       // Every candidate written, the next one over it unless kept: no branch to mispredict.
       Leaf& target = leaves_[l];
       std::size_t end = lists.found.size();
@@ -339,10 +401,43 @@ void CellTree::finish(std::span<const double> x, std::span<const double> y,
     }
     for (std::size_t j = 0; j < k; ++j)
       if (kept[j]) lists.cells_read.push_back(leaves_[candidates[j].leaf].task_cell);
+    if (!full)
+      for (std::size_t j = 0; j < k; ++j)
+        if (near[j])
+          std::atomic_ref<std::uint8_t>(
+              redo[static_cast<std::size_t>(leaves_[candidates[j].leaf].task_cell)])
+              .store(1, std::memory_order_relaxed);
     std::sort(lists.cells_read.begin(), lists.cells_read.end());
     lists.cells_read.erase(std::unique(lists.cells_read.begin(), lists.cells_read.end()),
                            lists.cells_read.end());
-  });
+  };
+  auto holds_changed_leaf = [&](std::size_t c) {
+    for (std::int32_t l = task_cells_[c].leaf_begin; l < task_cells_[c].leaf_end; ++l)
+      if (changed[static_cast<std::size_t>(l)]) return true;
+    return false;
+  };
+  std::atomic<std::size_t> redone{0};
+  if (full) {
+    tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) { redo_cell(c); });
+    redone = task_cells_.size();
+  } else {
+    tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
+      if (!holds_changed_leaf(c)) return;
+      redo_cell(c);
+      redone.fetch_add(1, std::memory_order_relaxed);
+    });
+    tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
+      if (holds_changed_leaf(c)) return;
+      bool due = std::atomic_ref<std::uint8_t>(redo[c]).load(std::memory_order_relaxed) != 0;
+      for (const LeafNeighbour& nb : lists_[c].found)
+        due = due || changed[static_cast<std::size_t>(nb.leaf)];
+      if (!due) return;
+      redo_cell(c);
+      redone.fetch_add(1, std::memory_order_relaxed);
+    });
+  }
+  lists_redone_ = redone.load();
+  lists_current_ = true;
   neighbour_entries_ = 0;
   task_neighbours_.clear();
   for (std::size_t c = 0; c < task_cells_.size(); ++c) {
@@ -361,7 +456,10 @@ void CellTree::collect_neighbours(const TreeNode& target, std::int32_t node_inde
   const TreeNode& node = nodes_[node_index];
   if (node.begin == node.end) return;
   const double d = box_distance(target.box, node.box, shift);
-  if (d > std::max(target.max_radius, node.max_radius) + target.max_drift + node.max_drift) return;
+  if (d > with_rounding_slack(std::max(target.max_radius, node.max_radius) + target.max_drift +
+                                  node.max_drift,
+                              slack_scale_))
+    return;
   if (node.first_child < 0) {
     out.push_back({node.leaf, shift});
     return;

@@ -95,6 +95,18 @@ class CellTree {
   // as the particle order is kept): the lists are then those of the new positions and radii.
   void finish(std::span<const double> x, std::span<const double> y, std::span<const double> z,
               std::span<const double> radius);
+  // finish() again for the leaves flagged in `changed` (one flag per leaf) only: their boxes,
+  // radii and drift allowances are taken from the particles, the other leaves keep those of
+  // the last finish() or refresh(), and the neighbour lists are redone only for the task
+  // cells whose lists may differ. The lists are then exactly those a finish() would make
+  // from the leaves' boxes, radii and allowances as they now stand (a full finish() if the
+  // tree has none yet). A caller that leaves a leaf unchanged after its particles moved or
+  // their radii changed must account for that itself (the SPH solver keeps counting their
+  // drift against the allowance).
+  void refresh(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+               std::span<const double> radius, std::span<const std::uint8_t> changed);
+  // The task cells whose lists the last finish() or refresh() made.
+  std::size_t lists_redone() const { return lists_redone_; }
 
   const Box& box() const { return box_; }
   const TopLevelGrid& grid() const { return grid_; }
@@ -117,6 +129,8 @@ class CellTree {
   std::int32_t leaf_of(std::size_t i) const { return leaf_of_particle_[i]; }
 
  private:
+  void update(std::span<const double> x, std::span<const double> y, std::span<const double> z,
+              std::span<const double> radius, std::span<const std::uint8_t> changed);
   void split(std::int32_t node, std::span<const double> x, std::span<const double> y,
              std::span<const double> z, std::vector<std::size_t>& order, bool in_task_cell);
   // The leaves below `node` (shifted) within max(radius) + drifts of `target`'s box.
@@ -139,6 +153,10 @@ class CellTree {
   };
   std::vector<CellLists> lists_;
   std::size_t neighbour_entries_ = 0;
+  bool lists_current_ = false;  // finish() has made lists for this tree's leaves
+  std::size_t lists_redone_ = 0;
+  std::vector<std::uint8_t> redo_scratch_;  // refresh(): the task cells to redo
+  double slack_scale_ = 1.0;  // bound on coordinates and shifts, for rounding slack
   std::vector<std::int32_t> cell_of_;  // build()'s top-level cell of each particle
 };
 

@@ -272,7 +272,7 @@ void CellTree::update(std::span<const double> x, std::span<const double> y,
   const auto& n = grid_.cells_per_dim();
   const auto& w = grid_.cell_size();
   const int dim = box_.dimension;
-  // finish() may run again on the same tree after the particles drifted (a refresh, without
+  // finish() or refresh() may run again on the same tree after the particles drifted (without
   // sorting them again): they may then lie outside their top-level cell, by at most
   // `overhang`, which widens the range of top-level cells searched below. (Right after
   // build() it is zero; an open box's outer faces do not count, that range is clamped.)
@@ -289,8 +289,8 @@ void CellTree::update(std::span<const double> x, std::span<const double> y,
   }
   // Leaf b (shifted) is in leaf a's list when their boxes are within max(r_a, r_b) + drift_a +
   // drift_b. Each task cell first collects, from the top-level cells in its reach, the leaves
-  // that pass that test against the whole cell (its box, largest radius and drift: a superset,
-  // since a node failing it has no leaf passing it), sorts them once into the lists' fixed
+  // that pass that test against the whole cell (its box, largest radius and drift, widened by
+  // the rounding slack: a superset, since a node failing it has no leaf passing it), sorts them once into the lists' fixed
   // order (by shift, then leaf, so that every sum over neighbours is reproducible), and keeps
   // for each of its leaves those that pass against the leaf. One descent and one sort per task
   // cell instead of per leaf: 1.7x faster than that (docs/performance.md, "Individual time

@@ -71,8 +71,8 @@ struct CellState {
   IntegerTime ti_end_min = 0;  // the earliest end of its particles' steps
   int min_new_bin = max_time_bin + 1;  // smallest bin given to its active particles this step
   // For the rebuild check of cells nobody reads: a bound on how far its particles are from
-  // where the tree was built, max_drift + max_speed (t - t_drift) + max_pending.
-  double max_drift = 0;    // largest drift since the rebuild, at ti_drift
+  // where their leaves were last refreshed, max_drift + max_speed (t - t_drift) + max_pending.
+  double max_drift = 0;    // largest drift since its leaf's refresh, at ti_drift
   double max_speed = 0;    // largest drift speed |v + eps xsph|
   double max_pending = 0;  // largest limiter position correction owed
   double drift_allowed = 0;  // smallest allowance among its leaves
@@ -428,6 +428,15 @@ class SphSolverImpl final : public HydroSolver {
     return std::sqrt(v2);
   }
 
+  // The largest drift since its leaf's last refresh among a cell's particles.
+  double max_drift_since_refresh(std::size_t c) const {
+    const TaskCell& cell = tree_.task_cells()[c];
+    double d = 0.0;
+    for (std::int32_t i = cell.begin; i < cell.end; ++i)
+      d = std::max(d, fields_.drift_since_rebuild[i]);
+    return d;
+  }
+
   void drift_every_cell() {
     tbb::parallel_for(std::size_t{0}, tree_.task_cells().size(),
                       [&](std::size_t c) { drift(c); });
@@ -506,8 +515,7 @@ class SphSolverImpl final : public HydroSolver {
       st.ti_drift = now_;
       st.ti_end_min = earliest_end(c);
       st.max_speed = max_drift_speed(c);
-      for (std::int32_t i = cells[c].begin; i < cells[c].end; ++i)
-        st.max_drift = std::max(st.max_drift, fields_.drift_since_rebuild[i]);
+      st.max_drift = max_drift_since_refresh(c);
       st.drift_allowed = INFINITY;
       for (std::int32_t l = cells[c].leaf_begin; l < cells[c].leaf_end; ++l)
         st.drift_allowed = std::min(st.drift_allowed, leaves[l].drift_allowed);
@@ -542,7 +550,6 @@ class SphSolverImpl final : public HydroSolver {
     constexpr double unchanged_fraction = 1e-3;
     const auto leaves = tree_.leaves();
     leaf_changed_.resize(leaves.size());
-    const double margin = settings_.tree.radius_margin;
     tbb::parallel_for(std::size_t{0}, leaves.size(), [&](std::size_t l) {
       const Leaf& leaf = leaves[l];
       double drifted = 0.0, r = 0.0;
@@ -550,8 +557,8 @@ class SphSolverImpl final : public HydroSolver {
         drifted = std::max(drifted, fields_.drift_since_rebuild[i]);
         r = std::max(r, radius[i]);
       }
-      const bool changed =
-          drifted > unchanged_fraction * leaf.drift_allowed || margin * r != leaf.radius;
+      const bool changed = drifted > unchanged_fraction * leaf.drift_allowed ||
+                           tree_.planned_radius(r) != leaf.radius;
       leaf_changed_[l] = changed ? 1 : 0;
       if (changed)
         for (std::int32_t i = leaf.begin; i < leaf.end; ++i) fields_.drift_since_rebuild[i] = 0.0;
@@ -855,10 +862,7 @@ class SphSolverImpl final : public HydroSolver {
       update_leaf_box(static_cast<std::size_t>(l));
       update_leaf_reach(static_cast<std::size_t>(l));
     }
-    double max_drift = 0.0;
-    for (std::int32_t i = cell.begin; i < cell.end; ++i)
-      max_drift = std::max(max_drift, fields_.drift_since_rebuild[i]);
-    state.max_drift = max_drift;
+    state.max_drift = max_drift_since_refresh(c);
     state.max_pending = 0.0;
     state.ti_drift = now_;
   }

@@ -234,7 +234,7 @@ void CellTree::update(std::span<const double> x, std::span<const double> y,
       }
       r = std::max(r, radius[i]);
     }
-    leaf.radius = params_.radius_margin * r;
+    leaf.radius = planned_radius(r);
     leaf.drift_allowed = params_.drift_fraction * leaf.radius;
     node.box = b;
     node.max_radius = leaf.radius;

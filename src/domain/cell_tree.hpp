@@ -107,6 +107,9 @@ class CellTree {
                std::span<const double> radius, std::span<const std::uint8_t> changed);
   // The task cells whose lists the last finish() or refresh() made.
   std::size_t lists_redone() const { return lists_redone_; }
+  // A leaf's planned interaction radius (Leaf::radius) for the largest radius among its
+  // particles.
+  double planned_radius(double largest) const { return params_.radius_margin * largest; }
 
   const Box& box() const { return box_; }
   const TopLevelGrid& grid() const { return grid_; }

@@ -313,8 +313,20 @@ void CellTree::update(std::span<const double> x, std::span<const double> y,
   // leaf, or that holds a leaf within the (rounding-widened) test of a changed one. The test
   // is symmetric but for rounding, so no other list can have changed; the other cells keep
   // theirs, which are what a full pass would give.
+  // Marking the cells near a changed leaf is only worth its cost when some cell holds none
+  // (when every particle moves, as with one global step, every list is redone anyway).
   std::vector<std::uint8_t>& redo = redo_scratch_;
-  if (!full) redo.assign(task_cells_.size(), 0);
+  std::vector<std::uint8_t>& holds_changed = holds_changed_scratch_;
+  bool marking = false;
+  if (!full) {
+    redo.assign(task_cells_.size(), 0);
+    holds_changed.assign(task_cells_.size(), 0);
+    for (std::size_t c = 0; c < task_cells_.size(); ++c) {
+      for (std::int32_t l = task_cells_[c].leaf_begin; l < task_cells_[c].leaf_end; ++l)
+        holds_changed[c] |= changed[static_cast<std::size_t>(l)];
+      marking = marking || !holds_changed[c];
+    }
+  }
   auto redo_cell = [&](std::size_t c) {
     const TaskCell& tc = task_cells_[c];
     CellLists& lists = lists_[c];
@@ -385,7 +397,7 @@ void CellTree::update(std::span<const double> x, std::span<const double> y,
     for (std::int32_t l = tc.leaf_begin; l < tc.leaf_end; ++l) {
       const Leaf& leaf = leaves_[l];
       test_leaf(nodes_[leaf.node].box, leaf.radius, leaf.drift_allowed, k, a, keep, kept, near,
-                !full && changed[static_cast<std::size_t>(l)] ? 1 : 0, scale);
+                marking && changed[static_cast<std::size_t>(l)] ? 1 : 0, scale);
       // Every candidate written, the next one over it unless kept: no branch to mispredict.
       Leaf& target = leaves_[l];
       std::size_t end = lists.found.size();
@@ -401,7 +413,7 @@ void CellTree::update(std::span<const double> x, std::span<const double> y,
     }
     for (std::size_t j = 0; j < k; ++j)
       if (kept[j]) lists.cells_read.push_back(leaves_[candidates[j].leaf].task_cell);
-    if (!full)
+    if (marking)
       for (std::size_t j = 0; j < k; ++j)
         if (near[j])
           std::atomic_ref<std::uint8_t>(
@@ -411,23 +423,18 @@ void CellTree::update(std::span<const double> x, std::span<const double> y,
     lists.cells_read.erase(std::unique(lists.cells_read.begin(), lists.cells_read.end()),
                            lists.cells_read.end());
   };
-  auto holds_changed_leaf = [&](std::size_t c) {
-    for (std::int32_t l = task_cells_[c].leaf_begin; l < task_cells_[c].leaf_end; ++l)
-      if (changed[static_cast<std::size_t>(l)]) return true;
-    return false;
-  };
   std::atomic<std::size_t> redone{0};
   if (full) {
     tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) { redo_cell(c); });
     redone = task_cells_.size();
   } else {
     tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
-      if (!holds_changed_leaf(c)) return;
+      if (!holds_changed[c]) return;
       redo_cell(c);
       redone.fetch_add(1, std::memory_order_relaxed);
     });
     tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
-      if (holds_changed_leaf(c)) return;
+      if (holds_changed[c]) return;
       bool due = std::atomic_ref<std::uint8_t>(redo[c]).load(std::memory_order_relaxed) != 0;
       for (const LeafNeighbour& nb : lists_[c].found)
         due = due || changed[static_cast<std::size_t>(nb.leaf)];

@@ -159,6 +159,7 @@ class CellTree {
   bool lists_current_ = false;  // finish() has made lists for this tree's leaves
   std::size_t lists_redone_ = 0;
   std::vector<std::uint8_t> redo_scratch_;  // refresh(): the task cells to redo
+  std::vector<std::uint8_t> holds_changed_scratch_;  // refresh(): cells holding a changed leaf
   double slack_scale_ = 1.0;  // bound on coordinates and shifts, for rounding slack
   std::vector<std::int32_t> cell_of_;  // build()'s top-level cell of each particle
 };

@@ -31,6 +31,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -78,22 +79,29 @@ struct CellState {
   double drift_allowed = 0;  // smallest allowance among its leaves
 };
 
+// The limiter's wake-up requests are the only values tasks of different cells write and read
+// at once (push_wake_ups): atomics with no ordering, since the graph's edges order the rest.
+inline constexpr std::memory_order relaxed = std::memory_order_relaxed;
+
 // A time bin as a non-negative "depth" max_time_bin - bin, so that the smallest bin among
 // neighbours is a maximum over doubles, taken by the gather along with its sums (0: none).
 inline double bin_depth(int bin) { return static_cast<double>(max_time_bin - bin); }
 inline int bin_of_depth(double depth) { return max_time_bin - static_cast<int>(depth); }
 
-// The force sums (ForceIncrement or SphenixForceIncrement) and the smallest neighbour bin
-// (for the limiter), in one gather.
+// The force sums (ForceIncrement or SphenixForceIncrement) and, for the limiter, the smallest
+// neighbour bin (as a depth) and the largest sleeping neighbour's (as a bin; 0: none), in one
+// gather.
 template <class Force>
 struct ForceAndNeighbourBin {
   Force force;
   double neighbour_bin_depth = 0;
+  double neighbour_max_bin = 0;
 };
 template <class Force>
 inline void accumulate(ForceAndNeighbourBin<Force>& sum, const ForceAndNeighbourBin<Force>& f) {
   accumulate(sum.force, f.force);
   sum.neighbour_bin_depth = std::max(sum.neighbour_bin_depth, f.neighbour_bin_depth);
+  sum.neighbour_max_bin = std::max(sum.neighbour_max_bin, f.neighbour_max_bin);
 }
 
 // The neighbour-consistent kick's correction of a particle's second half kick: acceleration
@@ -107,12 +115,6 @@ inline void accumulate(KickCorrection& sum, const KickCorrection& k) {
   sum.az += k.az;
   sum.du_dt += k.du_dt;
 }
-
-// An active leaf a limiter search may visit, with its smallest new bin.
-struct ReachableLeaf {
-  int min_new_bin;
-  const LeafNeighbour* neighbour;
-};
 
 // Which parts of a step a graph holds.
 enum Phase : unsigned {
@@ -134,8 +136,10 @@ class SphSolverImpl final : public HydroSolver {
     gravity_ = settings_.gravity.on;
     consistent_kick_ =
         settings_.time.neighbour_consistent_kick && !settings_.time.global_time_step;
+    limiter_ = settings_.time.limiter && !settings_.time.global_time_step;
     fields_.resize(gas_.size(), sphenix_, gravity_, consistent_kick_,
-                   settings_.sph.xsph_epsilon > 0.0);
+                   settings_.sph.xsph_epsilon > 0.0, limiter_);
+    std::fill(fields_.wake_bin.begin(), fields_.wake_bin.end(), TimeBin{max_time_bin + 1});
     for (std::size_t i = 0; i < fields_.ic_index.size(); ++i)
       fields_.ic_index[i] = static_cast<std::uint32_t>(i);
     visc_.alpha = sp.viscosity_alpha;
@@ -154,7 +158,6 @@ class SphSolverImpl final : public HydroSolver {
     min_neighbours_ = settings_.min_neighbours >= 0
                           ? settings_.min_neighbours
                           : std::max(2, static_cast<int>(target_neighbours_ / 4.0));
-    limiter_ = settings_.time.limiter && !settings_.time.global_time_step;
     limiter_bins_ = settings_.time.limiter_bins;
     // Never above limiter_bins_ (io/parameters.cpp rejects a larger wake-up ratio): bins of
     // neighbours must stay within the limiter's ratio.
@@ -176,7 +179,6 @@ class SphSolverImpl final : public HydroSolver {
       // Every particle is active at the start, with a step of zero length.
       fields_.ti_begin[i] = fields_.ti_end[i] = 0;
       fields_.time_bin[i] = max_time_bin;
-      fields_.min_neighbour_bin[i] = max_time_bin;
     }
     rebuild();
     // The initial h can be far from the converged one: rebuild until no h is held back by the
@@ -527,7 +529,7 @@ class SphSolverImpl final : public HydroSolver {
       leaf_shortest_step_.assign(nl, INFINITY);
       active_step_.assign(n, INFINITY);
     }
-    leaf_min_new_bin_.assign(nl, max_time_bin + 1);
+    if (limiter_) leaf_wake_pending_.assign(nl, 0);
     active_cells_.clear();
     needed_cells_.clear();
     ids_.assign(nc, CellTasks{});
@@ -639,6 +641,7 @@ class SphSolverImpl final : public HydroSolver {
     const auto cells = tree_.task_cells();
     const bool drifting = phases & drift_phase, density = phases & density_phase,
                force = phases & force_phase, limiter = phases & limiter_phase;
+    pushing_wake_ups_ = limiter;
     for (std::int32_t c : needed_cells_) {
       const auto cu = static_cast<std::size_t>(c);
       CellTasks& t = ids_[cu];
@@ -1126,12 +1129,15 @@ class SphSolverImpl final : public HydroSolver {
         const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
         const Reach reach{pi.H_squared, support_squared};
         const LeafExtents extents{leaf_box_.data(), leaf_reach_squared_.data()};
-        // The neighbour bin, within the current supports (bin[j] read for every pair and
-        // multiplied by 0 or 1: a load under a condition would keep the lanes scalar).
-        auto depth_of = [&](std::size_t j, const PairSeparation& s) {
-          return bin_depth(bin[j]) *
-                 (s.r2 < std::max(pi.H_squared, support_squared[j]) ? 1.0 : 0.0);
+        // The neighbour's bin, within the current supports (bin[j] read for every pair and
+        // multiplied by 0 or 1: a load under a condition would keep the lanes scalar), as a
+        // depth for the smallest and as itself for the largest among the sleeping neighbours
+        // (those whose step does not end now: the limiter's wake-ups).
+        auto in_reach = [&](std::size_t j, const PairSeparation& s) {
+          return s.r2 < std::max(pi.H_squared, support_squared[j]) ? 1.0 : 0.0;
         };
+        const IntegerTime now = now_;
+        auto sleeping = [&](std::size_t j) { return ti_end[j] != now ? 1.0 : 0.0; };
         // The neighbour-consistent kick: only an active neighbour with a shorter step read
         // i's old factors for longer than i's own trapezoid gives them, so only such pairs
         // have something to correct. The force's walk over the neighbour list collects them
@@ -1157,7 +1163,7 @@ class SphSolverImpl final : public HydroSolver {
                                             positions(), reach, extents, pair);
         };
         ForceIncrement f;
-        double neighbour_bin_depth = 0;
+        std::pair<double, double> neighbour_bins;  // smallest (a depth) and largest
         if constexpr (with_switches) {
           using Sum = ForceAndNeighbourBin<SphenixForceIncrement>;
           const DissipationParticle di = dissipation_particle_of(i);
@@ -1168,11 +1174,12 @@ class SphSolverImpl final : public HydroSolver {
                                s, pi, di, force_particle_of(j), dissipation_particle_of(j),
                                m[j], RelativeVelocity{vxi - vx[j], vyi - vy[j], vzi - vz[j]},
                                beta),
-                           depth_of(j, s)};
+                           bin_depth(bin[j]) * in_reach(j, s),
+                           bin[j] * in_reach(j, s) * sleeping(j)};
               });
           f = sum.force.force;
           fields_.alpha_visc_max_neighbours[i] = sum.force.alpha_visc_max;
-          neighbour_bin_depth = sum.neighbour_bin_depth;
+          neighbour_bins = {sum.neighbour_bin_depth, sum.neighbour_max_bin};
         } else {
           using Sum = ForceAndNeighbourBin<ForceIncrement>;
           const Sum sum = gather.template operator()<Sum>(
@@ -1180,10 +1187,11 @@ class SphSolverImpl final : public HydroSolver {
                 return Sum{force_pair<K, with_xsph>(
                                s, pi, force_particle_of(j), m[j],
                                RelativeVelocity{vxi - vx[j], vyi - vy[j], vzi - vz[j]}, visc_),
-                           depth_of(j, s)};
+                           bin_depth(bin[j]) * in_reach(j, s),
+                           bin[j] * in_reach(j, s) * sleeping(j)};
               });
           f = sum.force;
-          neighbour_bin_depth = sum.neighbour_bin_depth;
+          neighbour_bins = {sum.neighbour_bin_depth, sum.neighbour_max_bin};
         }
         fields_.ax[i] = f.ax;
         fields_.ay[i] = f.ay;
@@ -1195,7 +1203,10 @@ class SphSolverImpl final : public HydroSolver {
           fields_.xsph_y[i] = f.xsph_y;
           fields_.xsph_z[i] = f.xsph_z;
         }
-        fields_.min_neighbour_bin[i] = static_cast<TimeBin>(bin_of_depth(neighbour_bin_depth));
+        if (limiter_) {
+          fields_.min_neighbour_bin[i] = static_cast<TimeBin>(bin_of_depth(neighbour_bins.first));
+          fields_.max_neighbour_bin[i] = static_cast<TimeBin>(neighbour_bins.second);
+        }
         reports_[c].interactions += static_cast<std::uint64_t>(f.count);
         if (consistent_kick_) {
           const KickCorrection k = correct_kick
@@ -1308,8 +1319,6 @@ class SphSolverImpl final : public HydroSolver {
     const TimeSteppingSettings& ts = settings_.time;
     const int allowed = largest_bin_allowed_at(now_);
     int cell_min = max_time_bin + 1;
-    for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l)
-      leaf_min_new_bin_[l] = max_time_bin + 1;
     for (std::int32_t ii = cell.begin; ii < cell.end; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       if (!is_active(i)) continue;
@@ -1334,15 +1343,63 @@ class SphSolverImpl final : public HydroSolver {
       int bin = std::min(timeline_.bin_for_time_step(std::min(dt, ts.dt_max)), allowed);
       if (limiter_) bin = std::min(bin, fields_.min_neighbour_bin[i] + limiter_bins_);
       bin = std::max(bin, 0);
-      fields_.time_bin[i] = static_cast<TimeBin>(bin);
+      // Atomic (relaxed) stores: the wake-up pushes of neighbouring cells read them meanwhile.
+      std::atomic_ref(fields_.time_bin[i]).store(static_cast<TimeBin>(bin), relaxed);
       cell_min = std::min(cell_min, bin);
-      int& leaf_min = leaf_min_new_bin_[tree_.leaf_of(i)];
-      leaf_min = std::min(leaf_min, bin);
       // With a global step the bin is the smallest over all particles, set after the graph.
-      fields_.ti_begin[i] = now_;
-      if (!ts.global_time_step) fields_.ti_end[i] = now_ + ticks_of_bin(bin);
+      std::atomic_ref(fields_.ti_begin[i]).store(now_, relaxed);
+      if (!ts.global_time_step)
+        std::atomic_ref(fields_.ti_end[i]).store(now_ + ticks_of_bin(bin), relaxed);
+      // Only a sleeping neighbour more than wake_up_bins_ above the new bin needs waking.
+      if (pushing_wake_ups_ && fields_.max_neighbour_bin[i] > bin + wake_up_bins_)
+        push_wake_ups(i, bin);
     }
     cell_state_[c].min_new_bin = cell_min;
+  }
+
+  // The wake-ups that active particle i, in its new bin b, asks of its sleeping neighbours j
+  // more than wake_up_bins_ above b (within r < max(H_i, H_j): the force's neighbours): j's
+  // wake-up bin is lowered to b (an atomic minimum, so the result is the smallest such b
+  // whatever the order), and j's leaf is flagged for its limiter task (limit_time_step).
+  // Pushed from the active side: only the active particles whose force loop met a sleeping
+  // neighbour that far above (max_neighbour_bin) walk their neighbours again, 8 % of the
+  // updates in the 64^3 Sedov blast. Pulled from the sleeping side, as this was until
+  // 2026-12-21, every leaf near an active one was scanned and its sleeping particles searched
+  // their active neighbours: the same wake-ups, 3.6 % slower (docs/performance.md).
+  // The neighbours' bins and steps are read as their own cells' time-step tasks may be
+  // writing them (atomic relaxed loads): a neighbour seen as sleeping here may be active,
+  // and limit_time_step checks again once every step near it is set.
+  void push_wake_ups(std::size_t i, int b) {
+    thread_local NeighbourCandidates found;
+    const PositionView pos = positions();
+    const double reach_i = fields_.support_squared[i];
+    const auto leaves = tree_.leaves();
+    const LeafExtents extents{leaf_box_.data(), leaf_reach_squared_.data()};
+    for_each_leaf_in_reach(
+        tree_, tree_.leaf_neighbours(leaves[tree_.leaf_of(i)]), i, pos, reach_i, extents,
+        [&](double sx, double sy, double sz, const Leaf& other) {
+          found.make_room(static_cast<std::size_t>(other.end - other.begin) + filter_slack);
+          const std::size_t kept = filter_within_reach(
+              sx, sy, sz, pos, other.begin, other.end, reach_i, fields_.support_squared.data(),
+              found.index.data(), found.dx.data(), found.dy.data(), found.dz.data(),
+              found.r2.data(), 0);
+          bool pushed = false;
+          for (std::size_t k = 0; k < kept; ++k) {
+            const std::size_t j = found.index[k];
+            if (std::atomic_ref(fields_.time_bin[j]).load(relaxed) <= b + wake_up_bins_ ||
+                std::atomic_ref(fields_.ti_begin[j]).load(relaxed) == now_ ||
+                std::atomic_ref(fields_.ti_end[j]).load(relaxed) == now_)
+              continue;
+            std::atomic_ref wake_bin(fields_.wake_bin[j]);
+            TimeBin current = wake_bin.load(relaxed);
+            while (b < current && !wake_bin.compare_exchange_weak(current, b, relaxed)) {
+            }
+            pushed = true;
+          }
+          if (pushed)
+            std::atomic_ref(leaf_wake_pending_[static_cast<std::size_t>(&other - leaves.data())])
+                .store(std::uint8_t{1}, relaxed);
+        });
   }
 
   // The wake-up of Saitoh & Makino (2009): a sleeping particle j whose bin is more than
@@ -1356,50 +1413,22 @@ class SphSolverImpl final : public HydroSolver {
   // the part of the step already drifted used the old half-step velocity, so the position owes
   // dv (now - t_begin), which its next drift adds.
   void limit_time_step(std::size_t c) {
-    thread_local std::vector<ReachableLeaf> reachable;
-    const auto cells = tree_.task_cells();
-    const TaskCell& cell = cells[c];
-    int nearby = max_time_bin + 1;  // smallest new bin in the active cells around
-    for (std::int32_t n : tree_.task_cell_neighbours(cell))
-      if (cell_active_[n]) nearby = std::min(nearby, cell_state_[n].min_new_bin);
-    if (nearby > max_time_bin) return;
+    const TaskCell& cell = tree_.task_cells()[c];
     CellReport& report = reports_[c];
     const auto leaves = tree_.leaves();
     const TimeBin* bin = fields_.time_bin.data();
     const IntegerTime now = now_;
     bool woke = false;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
-      const Leaf& leaf = leaves[l];
-      // A leaf whose sleeping particles are all within wake_up_bins_ of the smallest new bin
-      // around the cell has nobody to wake: no search of its neighbours.
-      int sleeping_max = -1;
-      for (std::int32_t j = leaf.begin; j < leaf.end; ++j)
-        if (!was_active(static_cast<std::size_t>(j)))
-          sleeping_max = std::max(sleeping_max, int{bin[j]});
-      if (sleeping_max <= nearby + wake_up_bins_) continue;
-      // The smallest new bin among the active leaves this leaf may interact with: most
-      // leaves of a cell next to an active one have none, and need no per-particle search.
-      // The active neighbour leaves, sorted by their smallest new bin, for the searches.
-      reachable.clear();
-      int leaf_nearby = max_time_bin + 1;
-      for (const LeafNeighbour& nb : tree_.leaf_neighbours(leaf)) {
-        if (!leaf_active_[nb.leaf]) continue;
-        reachable.push_back({leaf_min_new_bin_[nb.leaf], &nb});
-        if (leaf_min_new_bin_[nb.leaf] >= leaf_nearby) continue;
-        const double d = box_distance(leaf_box_[l], leaf_box_[nb.leaf], nb.shift);
-        if (d * d < std::max(leaf_reach_squared_[l], leaf_reach_squared_[nb.leaf]))
-          leaf_nearby = leaf_min_new_bin_[nb.leaf];
-      }
-      if (leaf_nearby > max_time_bin) continue;
-      std::sort(reachable.begin(), reachable.end(),
-                [](const ReachableLeaf& a, const ReachableLeaf& b) {
-                  return a.min_new_bin < b.min_new_bin;
-                });
-      for (std::int32_t jj = leaf.begin; jj < leaf.end; ++jj) {
+      if (!leaf_wake_pending_[l]) continue;
+      leaf_wake_pending_[l] = 0;
+      for (std::int32_t jj = leaves[l].begin; jj < leaves[l].end; ++jj) {
         const auto j = static_cast<std::size_t>(jj);
-        if (was_active(j) || bin[j] <= leaf_nearby + wake_up_bins_) continue;
-        const int b = smallest_active_bin_near(j, reachable);
-        if (b > max_time_bin || bin[j] <= b + wake_up_bins_) continue;
+        const int b = fields_.wake_bin[j];
+        if (b > max_time_bin) continue;
+        fields_.wake_bin[j] = max_time_bin + 1;
+        // Pushed on what the neighbour's time-step task saw: j may have been active.
+        if (was_active(j) || bin[j] <= b + wake_up_bins_) continue;
         const IntegerTime wake_at = now + ticks_of_bin(b);
         if (wake_at >= fields_.ti_end[j]) continue;
         wake(j, wake_at);
@@ -1420,42 +1449,8 @@ class SphSolverImpl final : public HydroSolver {
     }
   }
 
-  // The smallest new bin among the active particles i within reach of sleeping particle j
-  // (r < max(H_j, H_i)), or max_time_bin + 1 if there is none. `reachable` holds the active
-  // leaves around j's leaf sorted by their smallest new bin, so the search stops at the first
-  // leaf that cannot lower what it found (most searches end in the first leaf in reach). The
-  // same leaves, distances and neighbours as a gather over the leaf's neighbour list (the
-  // same box test and distance filter), so the same wake-ups.
-  int smallest_active_bin_near(std::size_t j, const std::vector<ReachableLeaf>& reachable) {
-    thread_local NeighbourCandidates found;
-    const PositionView pos = positions();
-    const double reach_j = fields_.support_squared[j];
-    const auto leaves = tree_.leaves();
-    int best = max_time_bin + 1;
-    for (const ReachableLeaf& r : reachable) {
-      if (r.min_new_bin >= best) break;
-      const double sx = pos.x[j] - r.neighbour->shift[0], sy = pos.y[j] - r.neighbour->shift[1],
-                   sz = pos.z[j] - r.neighbour->shift[2];
-      const auto n = static_cast<std::size_t>(r.neighbour->leaf);
-      if (point_box_distance_squared(sx, sy, sz, leaf_box_[n]) >=
-          std::max(reach_j, leaf_reach_squared_[n]))
-        continue;
-      const Leaf& other = leaves[n];
-      found.make_room(static_cast<std::size_t>(other.end - other.begin) + filter_slack);
-      const std::size_t kept = filter_within_reach(
-          sx, sy, sz, pos, other.begin, other.end, reach_j, fields_.support_squared.data(),
-          found.index.data(), found.dx.data(), found.dy.data(), found.dz.data(),
-          found.r2.data(), 0);
-      for (std::size_t k = 0; k < kept; ++k) {
-        const std::size_t i = found.index[k];
-        if (was_active(i)) best = std::min(best, int{fields_.time_bin[i]});
-      }
-    }
-    return best;
-  }
-
-  // (The bin itself is left alone: active neighbours' searches may be reading it. The
-  // particle's next bin is chosen when it is active, limited by its neighbours' bins.)
+  // (The bin itself is left alone: the particle's next bin is chosen when it is active,
+  // limited by its neighbours' bins.)
   void wake(std::size_t j, IntegerTime wake_at) {
     const double t_begin = timeline_.physical_time(fields_.ti_begin[j]);
     const double delta = 0.5 * (timeline_.physical_time(wake_at) -
@@ -1499,7 +1494,10 @@ class SphSolverImpl final : public HydroSolver {
   // Per particle, with the consistent kick: its step if active, else infinite (set by the
   // ghost of the step's active cells, the only ones the kick correction's gather visits).
   std::vector<double> active_step_;
-  std::vector<int> leaf_min_new_bin_;  // written by the time-step task of the leaf's cell
+  // Per leaf, with the limiter: some particle's wake_bin was lowered this step (set by the
+  // pushes of push_wake_ups, cleared by the limiter task of the leaf's cell).
+  std::vector<std::uint8_t> leaf_wake_pending_;
+  bool pushing_wake_ups_ = false;  // the step's graph has the limiter's tasks
   std::vector<std::int32_t> active_cells_, needed_cells_;
   ViscosityParameters visc_;
   bool sphenix_ = false;  // SPH:scheme: sphenix (the switches are allocated and evolved)

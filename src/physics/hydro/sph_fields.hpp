@@ -44,7 +44,12 @@ struct SphFields {
   // (ti_end - ti_begin = 2^time_bin unless the time-step limiter shortened the step).
   std::vector<IntegerTime> ti_begin, ti_end;
   std::vector<TimeBin> time_bin;
-  std::vector<TimeBin> min_neighbour_bin;  // smallest bin among its neighbours (force loop)
+  // The time-step limiter's (allocated only with it; empty otherwise), written by the force
+  // loop: the smallest bin among the particle's neighbours and the largest among its sleeping
+  // ones (their steps do not end now); and the bin of the
+  // active neighbour that wakes the particle this step (max_time_bin + 1: none), lowered by
+  // the active neighbours' time-step tasks and taken by the particle's limiter task.
+  std::vector<TimeBin> min_neighbour_bin, max_neighbour_bin, wake_bin;
   // Position correction owed by a limiter wake-up, applied by the next drift (a wake-up
   // changes the half-step velocity the earlier part of the step was drifted with).
   std::vector<double> pending_dx, pending_dy, pending_dz;
@@ -73,12 +78,17 @@ struct SphFields {
   void for_each_array(F&& f) {
     f(vx_pred); f(vy_pred); f(vz_pred); f(u_pred); f(rho); f(drho_dh); f(omega); f(div_v);
     f(curl_v); f(neighbours); f(P); f(c); f(balsara); f(pressure_term); f(support_squared); f(h_inv); f(div_v_previous); f(div_v_rate); f(ax); f(ay); f(az); f(du_dt); f(v_sig);
-    f(drift_since_rebuild); f(ti_begin); f(ti_end); f(time_bin); f(min_neighbour_bin);
+    f(drift_since_rebuild); f(ti_begin); f(ti_end); f(time_bin);
     f(pending_dx); f(pending_dy); f(pending_dz);
+    for_each_limiter_array(f);
     for_each_xsph_array(f);
     for_each_switch_array(f);
     for_each_gravity_array(f);
     for_each_kick_array(f);
+  }
+  template <class F>
+  void for_each_limiter_array(F&& f) {
+    f(min_neighbour_bin); f(max_neighbour_bin); f(wake_bin);
   }
   template <class F>
   void for_each_xsph_array(F&& f) {
@@ -101,10 +111,12 @@ struct SphFields {
   }
   // Every array, the SPHENIX switches only `with_switches`, the gravity arrays only
   // `with_gravity`, the neighbour-consistent kick's only `with_consistent_kick`, XSPH's only
-  // `with_xsph`.
+  // `with_xsph`, the time-step limiter's only `with_limiter`.
   void resize(std::size_t n, bool with_switches = false, bool with_gravity = false,
-              bool with_consistent_kick = false, bool with_xsph = false) {
+              bool with_consistent_kick = false, bool with_xsph = false,
+              bool with_limiter = false) {
     for_each_array([n](auto& a) { a.resize(n); });
+    if (!with_limiter) for_each_limiter_array([](auto& a) { a = {}; });
     if (!with_xsph) for_each_xsph_array([](auto& a) { a = {}; });
     if (!with_switches) for_each_switch_array([](auto& a) { a = {}; });
     if (!with_gravity) for_each_gravity_array([](auto& a) { a = {}; });

@@ -1209,7 +1209,8 @@ class SphSolverImpl final : public HydroSolver {
         }
         reports_[c].interactions += static_cast<std::uint64_t>(f.count);
         if (consistent_kick_) {
-          const KickCorrection k = correct_kick
+          // No pairs (half the active particles of the 64^3 Sedov blast): a sum of nothing.
+          const KickCorrection k = correct_kick && kick_pairs.size > 0
                                        ? kick_correction<with_switches>(i, kick_pairs, pi, step)
                                        : KickCorrection{};
           fields_.kick_correction_ax[i] = k.ax;

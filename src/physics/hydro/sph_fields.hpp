@@ -44,11 +44,11 @@ struct SphFields {
   // (ti_end - ti_begin = 2^time_bin unless the time-step limiter shortened the step).
   std::vector<IntegerTime> ti_begin, ti_end;
   std::vector<TimeBin> time_bin;
-  // The time-step limiter's (allocated only with it; empty otherwise), written by the force
-  // loop: the smallest bin among the particle's neighbours and the largest among its sleeping
-  // ones (their steps do not end now); and the bin of the
-  // active neighbour that wakes the particle this step (max_time_bin + 1: none), lowered by
-  // the active neighbours' time-step tasks and taken by the particle's limiter task.
+  // The time-step limiter's (allocated only with it; empty otherwise). Written by the force
+  // loop: the smallest bin among the particle's neighbours, and the largest among its sleeping
+  // ones (their steps do not end now). And the bin of the active neighbour that wakes the
+  // particle this step (max_time_bin + 1: none), lowered by the active neighbours' time-step
+  // tasks and taken by the particle's limiter task.
   std::vector<TimeBin> min_neighbour_bin, max_neighbour_bin, wake_bin;
   // Position correction owed by a limiter wake-up, applied by the next drift (a wake-up
   // changes the half-step velocity the earlier part of the step was drifted with).

@@ -1132,7 +1132,9 @@ class SphSolverImpl final : public HydroSolver {
         // The neighbour's bin, within the current supports (bin[j] read for every pair and
         // multiplied by 0 or 1: a load under a condition would keep the lanes scalar), as a
         // depth for the smallest and as itself for the largest among the sleeping neighbours
-        // (those whose step does not end now: the limiter's wake-ups).
+        // (those whose step does not end now: the limiter's wake-ups). Written out in both
+        // pair functions below: a helper that built the sum from the force (tried 2026-12-21)
+        // left 5-10 of tasks/sph_solver_3d.cpp's 42 vectorised lane loops scalar.
         auto in_reach = [&](std::size_t j, const PairSeparation& s) {
           return s.r2 < std::max(pi.H_squared, support_squared[j]) ? 1.0 : 0.0;
         };
@@ -1163,7 +1165,7 @@ class SphSolverImpl final : public HydroSolver {
                                             positions(), reach, extents, pair);
         };
         ForceIncrement f;
-        std::pair<double, double> neighbour_bins;  // smallest (a depth) and largest
+        double neighbour_bin_depth = 0, neighbour_max_bin = 0;
         if constexpr (with_switches) {
           using Sum = ForceAndNeighbourBin<SphenixForceIncrement>;
           const DissipationParticle di = dissipation_particle_of(i);
@@ -1179,7 +1181,8 @@ class SphSolverImpl final : public HydroSolver {
               });
           f = sum.force.force;
           fields_.alpha_visc_max_neighbours[i] = sum.force.alpha_visc_max;
-          neighbour_bins = {sum.neighbour_bin_depth, sum.neighbour_max_bin};
+          neighbour_bin_depth = sum.neighbour_bin_depth;
+          neighbour_max_bin = sum.neighbour_max_bin;
         } else {
           using Sum = ForceAndNeighbourBin<ForceIncrement>;
           const Sum sum = gather.template operator()<Sum>(
@@ -1191,7 +1194,8 @@ class SphSolverImpl final : public HydroSolver {
                            bin[j] * in_reach(j, s) * sleeping(j)};
               });
           f = sum.force;
-          neighbour_bins = {sum.neighbour_bin_depth, sum.neighbour_max_bin};
+          neighbour_bin_depth = sum.neighbour_bin_depth;
+          neighbour_max_bin = sum.neighbour_max_bin;
         }
         fields_.ax[i] = f.ax;
         fields_.ay[i] = f.ay;
@@ -1204,8 +1208,8 @@ class SphSolverImpl final : public HydroSolver {
           fields_.xsph_z[i] = f.xsph_z;
         }
         if (limiter_) {
-          fields_.min_neighbour_bin[i] = static_cast<TimeBin>(bin_of_depth(neighbour_bins.first));
-          fields_.max_neighbour_bin[i] = static_cast<TimeBin>(neighbour_bins.second);
+          fields_.min_neighbour_bin[i] = static_cast<TimeBin>(bin_of_depth(neighbour_bin_depth));
+          fields_.max_neighbour_bin[i] = static_cast<TimeBin>(neighbour_max_bin);
         }
         reports_[c].interactions += static_cast<std::uint64_t>(f.count);
         if (consistent_kick_) {
@@ -1352,7 +1356,7 @@ class SphSolverImpl final : public HydroSolver {
       if (!ts.global_time_step)
         std::atomic_ref(fields_.ti_end[i]).store(now_ + ticks_of_bin(bin), relaxed);
       // Only a sleeping neighbour more than wake_up_bins_ above the new bin needs waking.
-      if (pushing_wake_ups_ && fields_.max_neighbour_bin[i] > bin + wake_up_bins_)
+      if (pushing_wake_ups_ && far_above(fields_.max_neighbour_bin[i], bin))
         push_wake_ups(i, bin);
     }
     cell_state_[c].min_new_bin = cell_min;
@@ -1387,7 +1391,7 @@ class SphSolverImpl final : public HydroSolver {
           bool pushed = false;
           for (std::size_t k = 0; k < kept; ++k) {
             const std::size_t j = found.index[k];
-            if (std::atomic_ref(fields_.time_bin[j]).load(relaxed) <= b + wake_up_bins_ ||
+            if (!far_above(std::atomic_ref(fields_.time_bin[j]).load(relaxed), b) ||
                 std::atomic_ref(fields_.ti_begin[j]).load(relaxed) == now_ ||
                 std::atomic_ref(fields_.ti_end[j]).load(relaxed) == now_)
               continue;
@@ -1429,7 +1433,7 @@ class SphSolverImpl final : public HydroSolver {
         if (b > max_time_bin) continue;
         fields_.wake_bin[j] = max_time_bin + 1;
         // Pushed on what the neighbour's time-step task saw: j may have been active.
-        if (was_active(j) || bin[j] <= b + wake_up_bins_) continue;
+        if (was_active(j) || !far_above(bin[j], b)) continue;
         const IntegerTime wake_at = now + ticks_of_bin(b);
         if (wake_at >= fields_.ti_end[j]) continue;
         wake(j, wake_at);
@@ -1448,6 +1452,12 @@ class SphSolverImpl final : public HydroSolver {
         st.max_pending = std::max(st.max_pending, std::sqrt(p2));
       }
     }
+  }
+
+  // Whether a sleeping particle in bin `sleeping_bin` is woken by an active neighbour whose
+  // new bin is `active_bin` (more than wake_up_bins_ above it).
+  bool far_above(int sleeping_bin, int active_bin) const {
+    return sleeping_bin > active_bin + wake_up_bins_;
   }
 
   // (The bin itself is left alone: the particle's next bin is chosen when it is active,

@@ -62,8 +62,7 @@ double box_distance(const BoundingBox& a, const BoundingBox& b,
                     const std::array<double, 3>& shift) {
   double d2 = 0.0;
   for (int d = 0; d < 3; ++d) {
-    const double blo = b.lo[d] + shift[d], bhi = b.hi[d] + shift[d];
-    const double gap = std::max({0.0, blo - a.hi[d], a.lo[d] - bhi});
+    const double gap = interval_gap(a.lo[d], a.hi[d], b.lo[d] + shift[d], b.hi[d] + shift[d]);
     d2 += gap * gap;
   }
   return std::sqrt(d2);
@@ -290,8 +289,9 @@ void CellTree::update(std::span<const double> x, std::span<const double> y,
   // Leaf b (shifted) is in leaf a's list when their boxes are within max(r_a, r_b) + drift_a +
   // drift_b. Each task cell first collects, from the top-level cells in its reach, the leaves
   // that pass that test against the whole cell (its box, largest radius and drift, widened by
-  // the rounding slack: a superset, since a node failing it has no leaf passing it), sorts them once into the lists' fixed
-  // order (by shift, then leaf, so that every sum over neighbours is reproducible), and keeps
+  // the rounding slack: a superset, since a node failing it has no leaf passing it), sorts
+  // them once into the lists' fixed order (by shift, then leaf, so that every sum over
+  // neighbours is reproducible), and keeps
   // for each of its leaves those that pass against the leaf. One descent and one sort per task
   // cell instead of per leaf: 1.7x faster than that (docs/performance.md, "Individual time
   // steps"). The task cells it reads come from the same lists. Each task cell on its own (in

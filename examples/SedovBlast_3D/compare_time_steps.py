@@ -20,6 +20,9 @@ per run: steps, particle updates
 (the sum of timesteps.txt's `updates` column) and their fraction of N x steps, tree rebuilds,
 wall time (kestrel's own, from start-up to exit), L1(rho), shock-radius error, peak density and
 the total-energy change. With several thread counts it also gives the parallel efficiency.
+Against the global step it gives the ratios of the particle updates, of the wall time, of the
+interactions (timesteps.txt's `interactions`: density and force pairs inside a support) and of
+the steps' wall time alone (its `wall_ms`: no start-up, snapshots or statistics).
 
 Writes, in the work folder (default examples/SedovBlast_3D/compare_n<N>/):
   compare_time_steps.json   everything above, one object per run
@@ -88,7 +91,11 @@ def run(name, folder, ic, threads, kestrel, overrides):
     return {"run": name, "threads": threads, "steps": int(steps["step"].size),
             "particle_updates": updates,
             "updates_fraction_of_N_steps": updates / (n * max(steps["step"].size, 1)),
-            "tree_rebuilds": rebuilds, "wall_s": kestrel_wall, "folder": folder, **norms}
+            "tree_rebuilds": rebuilds, "wall_s": kestrel_wall,
+            # The steps alone (timesteps.txt's wall_ms): without the start-up, the initial
+            # density and force, the snapshots and statistics.txt, which both runs pay alike.
+            "step_wall_s": float(steps["wall_ms"].sum()) / 1e3,
+            "interactions": int(steps["interactions"].sum()), "folder": folder, **norms}
 
 
 def plot(runs, png):
@@ -193,10 +200,16 @@ def main():
         ind = one[glob[0]["threads"]]
         ratio_updates = glob[0]["particle_updates"] / ind["particle_updates"]
         ratio_wall = glob[0]["wall_s"] / ind["wall_s"]
+        ratio_steps = glob[0]["step_wall_s"] / ind["step_wall_s"]
+        ratio_interactions = glob[0]["interactions"] / ind["interactions"]
         print(f"global / individual: {ratio_updates:.2f} x the particle updates, "
-              f"{ratio_wall:.2f} x the wall time ({ind['threads']} threads)")
+              f"{ratio_wall:.2f} x the wall time ({ind['threads']} threads); "
+              f"{ratio_interactions:.2f} x the interactions, {ratio_steps:.2f} x the steps' "
+              f"wall time ({glob[0]['step_wall_s']:.1f} s against {ind['step_wall_s']:.1f} s)")
         for r in runs:
-            r["global_over_individual"] = {"updates": ratio_updates, "wall": ratio_wall}
+            r["global_over_individual"] = {"updates": ratio_updates, "wall": ratio_wall,
+                                           "interactions": ratio_interactions,
+                                           "step_wall": ratio_steps}
         for r in runs:
             if r["run"] in VARIANTS:
                 r["global_over_this"] = {

@@ -503,9 +503,12 @@ class SphSolverImpl final : public HydroSolver {
     const std::size_t nl = tree_.leaves().size();
     leaf_box_.resize(nl);
     leaf_reach_squared_.resize(nl);
+    leaf_reach_bound_squared_.resize(nl);
     tbb::parallel_for(std::size_t{0}, nl, [&](std::size_t l) {
       update_leaf_box(l);
       update_leaf_reach(l);
+      const double planned = tree_.leaves()[l].radius;
+      leaf_reach_bound_squared_[l] = reach_bound_squared(planned * planned);
     });
     const auto cells = tree_.task_cells();
     const std::size_t nc = cells.size();
@@ -525,6 +528,9 @@ class SphSolverImpl final : public HydroSolver {
     cell_active_.assign(nc, 0);
     cell_needed_.assign(nc, 0);
     leaf_active_.assign(nl, 0);
+    listed_.resize(nc);
+    listed_begin_.resize(n);
+    listed_size_.resize(n);
     if (consistent_kick_) {
       leaf_shortest_step_.assign(nl, INFINITY);
       active_step_.assign(n, INFINITY);
@@ -594,6 +600,14 @@ class SphSolverImpl final : public HydroSolver {
     IntegerTime t = max_integer_time + 1;
     for (std::int32_t i = cell.begin; i < cell.end; ++i) t = std::min(t, fields_.ti_end[i]);
     return t;
+  }
+
+  // A bound on the squared reaches that may equal `squared` up to rounding (an h clamped to a
+  // planned radius over gamma, then squared), for the recorded entries (ListedEntries).
+  static double reach_bound_squared(double squared) { return squared * (1.0 + 1e-9); }
+  // The entries of i's leaf's neighbour list that its density walk recorded for this step.
+  SomeEntries listed_entries(std::size_t c, std::size_t i) const {
+    return SomeEntries(listed_[c].index.data() + listed_begin_[i], listed_size_[i]);
   }
 
   // The current bounding box of a leaf's particles (after a drift).
@@ -924,13 +938,16 @@ class SphSolverImpl final : public HydroSolver {
   // 3 % instead of 10 % took 1.9 % less time with individual steps, 2.8 % with the global
   // step; docs/performance.md.)
   static constexpr double candidate_margin = 1.03;
+  // With `later`, the collection also records the entries of the leaf's list that i's force
+  // walk and push need test (ListedEntries).
   void compute_particle_density(std::size_t c, const Leaf& leaf, std::size_t i,
-                                NeighbourCandidates& candidates) {
+                                NeighbourCandidates& candidates,
+                                ListedEntries* later = nullptr) {
     const double H = K::gamma * gas_.h[i];
     if (H * H > candidates.reach_squared)
       collect_candidates(tree_, leaf, i, positions(),
                          candidate_margin * candidate_margin * H * H, leaf_box_.data(),
-                         candidates);
+                         candidates, later);
     if (sphenix_) {
       const SphenixDensityIncrement d = density_sum<true>(i, candidates);
       fields_.laplace_u[i] = d.laplace_sum;  // raw sum until the ghost finishes it
@@ -955,13 +972,29 @@ class SphSolverImpl final : public HydroSolver {
     const TaskCell& cell = tree_.task_cells()[c];
     const auto leaves = tree_.leaves();
     thread_local NeighbourCandidates candidates;
+    CellListedEntries& listed = listed_[c];
+    listed.used = 0;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
+      const std::size_t list_size = tree_.leaf_neighbours(leaf).size();
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         if (!is_active(i)) continue;
         candidates.reach_squared = -1.0;  // none collected for i yet
-        compute_particle_density(c, leaf, i, candidates);
+        // The bounds on i's reaches in this step's force and push: its leaf's planned radius
+        // (the ghost keeps its h below it) and the support of its previous density loop (the
+        // kick correction's).
+        const double seen_squared =
+            consistent_kick_ && fields_.ti_end[i] > fields_.ti_begin[i] ? seen_support_squared(i)
+                                                                         : 0.0;
+        if (listed.index.size() < listed.used + list_size)
+          listed.index.resize(std::max(listed.used + list_size, 2 * listed.index.size()));
+        ListedEntries later{reach_bound_squared(std::max(leaf.radius * leaf.radius, seen_squared)),
+                            leaf_reach_bound_squared_.data(), listed.index.data() + listed.used};
+        compute_particle_density(c, leaf, i, candidates, &later);
+        listed_begin_[i] = static_cast<std::uint32_t>(listed.used);
+        listed_size_[i] = static_cast<std::uint32_t>(later.size);
+        listed.used += later.size;
         if (settings_.iterate_h) iterate_smoothing_length(c, leaf, i, candidates);
       }
     }
@@ -1158,11 +1191,12 @@ class SphSolverImpl final : public HydroSolver {
         auto gather = [&]<class Sum>(auto&& pair) {
           return correct_kick
                      ? gather_particle_and_collect<Sum>(
-                           tree_, tree_.leaf_neighbours(leaf), i, positions(), reach, extents,
-                           pair, seen_reach, shorter_step_leaf, active_step_.data(), step,
-                           kick_pairs)
-                     : gather_particle<Sum>(tree_, tree_.leaf_neighbours(leaf), i,
-                                            positions(), reach, extents, pair);
+                           tree_, tree_.leaf_neighbours(leaf), listed_entries(c, i), i,
+                           positions(), reach, extents, pair, seen_reach, shorter_step_leaf,
+                           active_step_.data(), step, kick_pairs)
+                     : gather_particle<Sum>(tree_, tree_.leaf_neighbours(leaf),
+                                            listed_entries(c, i), i, positions(), reach,
+                                            extents, pair);
         };
         ForceIncrement f;
         double neighbour_bin_depth = 0, neighbour_max_bin = 0;
@@ -1357,7 +1391,7 @@ class SphSolverImpl final : public HydroSolver {
         std::atomic_ref(fields_.ti_end[i]).store(now_ + ticks_of_bin(bin), relaxed);
       // Only a sleeping neighbour more than wake_up_bins_ above the new bin needs waking.
       if (pushing_wake_ups_ && far_above(fields_.max_neighbour_bin[i], bin))
-        push_wake_ups(i, bin);
+        push_wake_ups(c, i, bin);
     }
     cell_state_[c].min_new_bin = cell_min;
   }
@@ -1374,14 +1408,15 @@ class SphSolverImpl final : public HydroSolver {
   // The neighbours' bins and steps are read as their own cells' time-step tasks may be
   // writing them (atomic relaxed loads): a neighbour seen as sleeping here may be active,
   // and limit_time_step checks again once every step near it is set.
-  void push_wake_ups(std::size_t i, int b) {
+  void push_wake_ups(std::size_t c, std::size_t i, int b) {
     thread_local NeighbourCandidates found;
     const PositionView pos = positions();
     const double reach_i = fields_.support_squared[i];
     const auto leaves = tree_.leaves();
     const LeafExtents extents{leaf_box_.data(), leaf_reach_squared_.data()};
     for_each_leaf_in_reach(
-        tree_, tree_.leaf_neighbours(leaves[tree_.leaf_of(i)]), i, pos, reach_i, extents,
+        tree_, tree_.leaf_neighbours(leaves[tree_.leaf_of(i)]), listed_entries(c, i), i, pos,
+        reach_i, extents,
         [&](double sx, double sy, double sz, const Leaf& other) {
           found.make_room(static_cast<std::size_t>(other.end - other.begin) + filter_slack);
           const std::size_t kept = filter_within_reach(
@@ -1482,6 +1517,16 @@ class SphSolverImpl final : public HydroSolver {
   CellTree tree_;
   std::vector<BoundingBox> leaf_box_;         // written by the drift of the leaf's cell
   std::vector<double> leaf_reach_squared_;    // written by the drift and ghost of its cell
+  std::vector<double> leaf_reach_bound_squared_;  // its reaches' bound until the next rebuild
+  // Per task cell, the entries its active particles' density walks recorded (ListedEntries;
+  // written by its density task, read by its force and time-step tasks), and per particle
+  // where its own are.
+  struct CellListedEntries {
+    std::vector<std::uint32_t> index;
+    std::size_t used = 0;
+  };
+  std::vector<CellListedEntries> listed_;
+  std::vector<std::uint32_t> listed_begin_, listed_size_;
   TaskGraph graph_;
   const CoScheduledTasks* co_scheduled_ = nullptr;  // during step(): another solver's tasks
   // Not yet taken by take_changed_trajectories: the particles whose trajectory changed

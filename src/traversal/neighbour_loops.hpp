@@ -243,28 +243,66 @@ class LaneSums {
   int n_ = 0;
 };
 
-// The leaves of a neighbour list (a leaf's, or a part of it) that particle i may reach:
-// f(sx, sy, sz, other) for each, (sx, sy, sz) being i's position relative to that leaf's
-// periodic image. A leaf is skipped when `visit_key` leaves it out, or when its current box
-// is at least max(reach_squared_i, the leaf's largest reach squared) away (symmetric
-// interactions) or reach_squared_i away (one-sided ones).
-template <class F>
+// Which entries of a leaf's neighbour list a walk tests: all of them, or those a walk earlier
+// in the step recorded (ListedEntries), by their indices in the list, in its order.
+struct AllEntries {};
+using SomeEntries = std::span<const std::uint32_t>;
+
+template <class Entries, class F>
+[[gnu::always_inline]] inline void for_each_entry(const Entries& entries, std::size_t n, F&& f) {
+  if constexpr (std::is_same_v<Entries, AllEntries>) {
+    for (std::size_t k = 0; k < n; ++k) f(k);
+  } else {
+    for (const std::uint32_t k : entries) f(std::size_t{k});
+  }
+}
+
+// The entries of a particle's neighbour list whose leaves may come within its reach later in
+// the same step, once the ghosts have set every h: those whose current box is nearer than
+// max(bound_squared_i, bound_squared_of[leaf]), bounds on the reaches that hold until the
+// next rebuild (the particle's planned radius, that of its leaf, and the leaf's). The
+// density's walk, which tests every entry anyway, records them (for_each_leaf_in_reach); the
+// force's walk and the limiter's push then test only those, about 21 of 56 entries in the
+// 64^3 Sedov blast (docs/performance.md). The boxes do not change between the walks (the
+// drift is over), so each recorded walk visits exactly the leaves a full one would.
+struct ListedEntries {
+  double bound_squared_i = 0;
+  const double* bound_squared_of = nullptr;  // per leaf
+  std::uint32_t* index = nullptr;            // room for the whole list
+  std::size_t size = 0;
+};
+
+// The leaves of a neighbour list (a leaf's, or the entries of it given) that particle i may
+// reach: f(sx, sy, sz, other) for each, (sx, sy, sz) being i's position relative to that
+// leaf's periodic image. A leaf is skipped when `visit_key` leaves it out, or when its current
+// box is at least max(reach_squared_i, the leaf's largest reach squared) away (symmetric
+// interactions) or reach_squared_i away (one-sided ones). With `later` (and no visit_key), the
+// entries within its bounds are recorded into it.
+template <class Entries, class F>
 inline void for_each_leaf_in_reach(const CellTree& tree,
-                                   std::span<const LeafNeighbour> neighbours, std::size_t i,
-                                   PositionView pos, double reach_squared_i,
-                                   const LeafExtents& extents, F&& f) {
+                                   std::span<const LeafNeighbour> neighbours,
+                                   const Entries& entries, std::size_t i, PositionView pos,
+                                   double reach_squared_i, const LeafExtents& extents, F&& f,
+                                   ListedEntries* later = nullptr) {
   const double xi = pos.x[i], yi = pos.y[i], zi = pos.z[i];
   const auto leaves = tree.leaves();
-  for (const LeafNeighbour& nb : neighbours) {
-    if (extents.visit_key && !(extents.visit_key[nb.leaf] < extents.visit_below)) continue;
+  for_each_entry(entries, neighbours.size(), [&](std::size_t k) {
+    const LeafNeighbour& nb = neighbours[k];
+    if (extents.visit_key && !(extents.visit_key[nb.leaf] < extents.visit_below)) return;
     const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
     const double leaf_limit =
         extents.max_reach_squared
             ? std::max(reach_squared_i, extents.max_reach_squared[nb.leaf])
             : reach_squared_i;
-    if (point_box_distance_squared(sx, sy, sz, extents.box[nb.leaf]) >= leaf_limit) continue;
+    const double d2 = point_box_distance_squared(sx, sy, sz, extents.box[nb.leaf]);
+    if (later) {  // written always, kept if within the bounds: no branch to mispredict
+      later->index[later->size] = static_cast<std::uint32_t>(k);
+      later->size +=
+          d2 < std::max(later->bound_squared_i, later->bound_squared_of[nb.leaf]) ? 1 : 0;
+    }
+    if (d2 >= leaf_limit) return;
     f(sx, sy, sz, leaves[nb.leaf]);
-  }
+  });
 }
 
 // Sum over the neighbours of one particle i (in `leaf`) of pair(i, j, separation). Candidates
@@ -274,15 +312,16 @@ inline void for_each_leaf_in_reach(const CellTree& tree,
 // gather_candidates): left to GCC's heuristics, whether the force loop's gather was inlined
 // changed with unrelated edits, and the 64^3 Sedov run's wall time by 2.6 %
 // (docs/performance.md).
-// `neighbours` is the neighbour list of i's leaf or a part of it, in the list's order.
-template <class Sum, class Pair>
+// `neighbours` is the neighbour list of i's leaf, `entries` those of its entries to test
+// (AllEntries, or those a walk earlier in the step recorded).
+template <class Sum, class Entries, class Pair>
 [[gnu::always_inline]] inline Sum gather_particle(const CellTree& tree,
                                                   std::span<const LeafNeighbour> neighbours,
-                                                  std::size_t i, PositionView pos,
-                                                  const Reach& reach,
+                                                  const Entries& entries, std::size_t i,
+                                                  PositionView pos, const Reach& reach,
                                                   const LeafExtents& extents, Pair&& pair) {
   LaneSums<Sum> sums;
-  for_each_leaf_in_reach(tree, neighbours, i, pos, reach.squared_i, extents,
+  for_each_leaf_in_reach(tree, neighbours, entries, i, pos, reach.squared_i, extents,
                          [&](double sx, double sy, double sz, const Leaf& other) {
                            sums.add_within_reach(i, sx, sy, sz, pos, other.begin, other.end,
                                                  reach.squared_i, reach.squared_of,
@@ -314,20 +353,22 @@ struct NeighbourCandidates {
   }
 };
 
+// With `later`, the entries of the list within its bounds are recorded too (ListedEntries).
 inline void collect_candidates(const CellTree& tree, const Leaf& leaf, std::size_t i,
                                PositionView pos, double reach_squared, const BoundingBox* boxes,
-                               NeighbourCandidates& out) {
+                               NeighbourCandidates& out, ListedEntries* later = nullptr) {
   out.size = 0;
   out.reach_squared = reach_squared;
   for_each_leaf_in_reach(
-      tree, tree.leaf_neighbours(leaf), i, pos, reach_squared, LeafExtents{boxes},
+      tree, tree.leaf_neighbours(leaf), AllEntries{}, i, pos, reach_squared, LeafExtents{boxes},
       [&](double sx, double sy, double sz, const Leaf& other) {
         out.make_room(out.size + static_cast<std::size_t>(other.end - other.begin) +
                       filter_slack);
         out.size = filter_within_reach(sx, sy, sz, pos, other.begin, other.end, reach_squared,
                                        nullptr, out.index.data(), out.dx.data(), out.dy.data(),
                                        out.dz.data(), out.r2.data(), out.size);
-      });
+      },
+      later);
 }
 
 // gather_particle, and in the same walk over the neighbour list the collection into `out` of
@@ -338,18 +379,19 @@ inline void collect_candidates(const CellTree& tree, const Leaf& leaf, std::size
 // reach, leaves and keys would sum over, in its order, so gather_candidates over it with an
 // infinite reach gives that sum bitwise (the neighbour-consistent kick's, which this saves a
 // second walk: docs/performance.md).
-template <class Sum, class Pair, class CollectLeaf>
+template <class Sum, class Entries, class Pair, class CollectLeaf>
 [[gnu::always_inline]] inline Sum gather_particle_and_collect(
-    const CellTree& tree, std::span<const LeafNeighbour> neighbours, std::size_t i,
-    PositionView pos, const Reach& reach, const LeafExtents& extents, Pair&& pair,
-    const Reach& collect, CollectLeaf&& collect_leaf, const double* key, double key_below,
-    NeighbourCandidates& out) {
+    const CellTree& tree, std::span<const LeafNeighbour> neighbours, const Entries& entries,
+    std::size_t i, PositionView pos, const Reach& reach, const LeafExtents& extents,
+    Pair&& pair, const Reach& collect, CollectLeaf&& collect_leaf, const double* key,
+    double key_below, NeighbourCandidates& out) {
   LaneSums<Sum> sums;
   out.size = 0;
   out.reach_squared = -1.0;  // filtered by keys too: not the candidates of any one-sided reach
   const double xi = pos.x[i], yi = pos.y[i], zi = pos.z[i];
   const auto leaves = tree.leaves();
-  for (const LeafNeighbour& nb : neighbours) {
+  for_each_entry(entries, neighbours.size(), [&](std::size_t k) {
+    const LeafNeighbour& nb = neighbours[k];
     const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
     const double leaf_max = extents.max_reach_squared ? extents.max_reach_squared[nb.leaf] : 0.0;
     const double d2 = point_box_distance_squared(sx, sy, sz, extents.box[nb.leaf]);
@@ -366,7 +408,7 @@ template <class Sum, class Pair, class CollectLeaf>
                                      out.dy.data(), out.dz.data(), out.r2.data(), out.size, key,
                                      key_below);
     }
-  }
+  });
   return sums.total(i, pair);
 }
 

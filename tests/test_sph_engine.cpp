@@ -568,6 +568,83 @@ TEST(CellTree, LeafNeighbourListsEqualBruteForce) {
     }
 }
 
+// The entries a density walk records (ListedEntries) against a walk over the whole list: for
+// any reach of the particle up to its leaf's planned radius, and leaves' reaches up to theirs,
+// walking only the recorded entries visits the same leaves in the same order. Radii spread
+// over a factor of 10 in a periodic box; the recording must also leave entries out (else the
+// test would show nothing).
+TEST(NeighbourLoops, RecordedEntriesVisitWhatTheWholeListVisits) {
+  Box box;
+  box.size = {1.0, 1.0, 1.0};
+  box.periodic = true;
+  box.dimension = 3;
+  const std::size_t n = 3000;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<double> x(n), y(n), z(n), r(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = unit(rng), y[i] = unit(rng), z[i] = unit(rng);
+    r[i] = 0.02 * std::pow(10.0, unit(rng));
+  }
+  TreeParameters params;
+  params.task_cell_size = 100;
+  params.leaf_size = 12;
+  std::vector<std::size_t> order;
+  CellTree tree = CellTree::build(box, x, y, z, r, params, order);
+  auto reorder = [&](std::vector<double>& a) {
+    const std::vector<double> old = a;
+    for (std::size_t i = 0; i < n; ++i) a[i] = old[order[i]];
+  };
+  reorder(x), reorder(y), reorder(z), reorder(r);
+  tree.finish(x, y, z, r);
+  // The leaves' current boxes and largest squared reaches, and the bounds on those.
+  const auto leaves = tree.leaves();
+  std::vector<BoundingBox> boxes(leaves.size());
+  std::vector<double> reach(leaves.size(), 0.0), bound(leaves.size());
+  for (std::size_t l = 0; l < leaves.size(); ++l) {
+    BoundingBox& b = boxes[l];
+    b.lo = {x[leaves[l].begin], y[leaves[l].begin], z[leaves[l].begin]};
+    b.hi = b.lo;
+    for (std::int32_t i = leaves[l].begin; i < leaves[l].end; ++i) {
+      b.lo = {std::min(b.lo[0], x[i]), std::min(b.lo[1], y[i]), std::min(b.lo[2], z[i])};
+      b.hi = {std::max(b.hi[0], x[i]), std::max(b.hi[1], y[i]), std::max(b.hi[2], z[i])};
+      reach[l] = std::max(reach[l], r[i] * r[i]);
+    }
+    bound[l] = leaves[l].radius * leaves[l].radius;
+  }
+  const PositionView pos{x.data(), y.data(), z.data()};
+  std::size_t listed = 0, recorded = 0;
+  std::vector<std::uint32_t> index;
+  for (std::size_t l = 0; l < leaves.size(); l += 3) {
+    const Leaf& leaf = leaves[l];
+    const auto list = tree.leaf_neighbours(leaf);
+    for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      index.assign(list.size(), 0);
+      ListedEntries later{bound[l], bound.data(), index.data()};
+      // The density's one-sided walk, with a reach of its own.
+      for_each_leaf_in_reach(tree, list, AllEntries{}, i, pos, r[i] * r[i],
+                             LeafExtents{boxes.data()}, [](double, double, double, const Leaf&) {},
+                             &later);
+      listed += list.size();
+      recorded += later.size;
+      const SomeEntries entries(index.data(), later.size);
+      for (const double f : {0.5, 1.0, 1.05}) {  // reaches up to the planned radius
+        const double reach_i = std::min(f * f * r[i] * r[i], bound[l]);
+        const LeafExtents extents{boxes.data(), reach.data()};
+        std::vector<const Leaf*> all, some;
+        for_each_leaf_in_reach(tree, list, AllEntries{}, i, pos, reach_i, extents,
+                               [&](double, double, double, const Leaf& o) { all.push_back(&o); });
+        for_each_leaf_in_reach(tree, list, entries, i, pos, reach_i, extents,
+                               [&](double, double, double, const Leaf& o) { some.push_back(&o); });
+        ASSERT_EQ(all, some) << "particle " << i << " reach factor " << f;
+      }
+    }
+  }
+  EXPECT_LT(recorded, listed * 7 / 10);
+  EXPECT_GT(recorded, listed / 10);
+}
+
 // The ghost's Newton step on ln h: where rho(h) is a power law A h^-p (p = 0: a uniform
 // medium) one step from within the factor-2 limit lands on h = eta (m / rho)^(1/nu) to
 // round-off, for the step F = rho - m (eta/h)^nu would leave (nu + 1) (dh/h)^2 behind. Far

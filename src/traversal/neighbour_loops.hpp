@@ -259,12 +259,13 @@ template <class Entries, class F>
 
 // The entries of a particle's neighbour list whose leaves may come within its reach later in
 // the same step, once the ghosts have set every h: those whose current box is nearer than
-// max(bound_squared_i, bound_squared_of[leaf]), bounds on the reaches that hold until the
-// next rebuild (the particle's planned radius, that of its leaf, and the leaf's). The
-// density's walk, which tests every entry anyway, records them (for_each_leaf_in_reach); the
-// force's walk and the limiter's push then test only those, about 21 of 56 entries in the
-// 64^3 Sedov blast (docs/performance.md). The boxes do not change between the walks (the
-// drift is over), so each recorded walk visits exactly the leaves a full one would.
+// max(bound_squared_i, bound_squared_of[leaf]), bounds on the squared reaches that hold until
+// the next rebuild (the caller's: for the particle, its leaf's planned radius; for a leaf,
+// its own). The density's walk, which tests every entry anyway, records them
+// (for_each_leaf_in_reach); the force's walk and the limiter's push then test only those,
+// about 21 of 56 entries in the 64^3 Sedov blast (docs/performance.md). The boxes do not
+// change between the walks (the drift is over), so each recorded walk visits exactly the
+// leaves a full one would.
 struct ListedEntries {
   double bound_squared_i = 0;
   const double* bound_squared_of = nullptr;  // per leaf
@@ -272,8 +273,8 @@ struct ListedEntries {
   std::size_t size = 0;
 };
 
-// The leaves of a neighbour list (a leaf's, or the entries of it given) that particle i may
-// reach: f(sx, sy, sz, other) for each, (sx, sy, sz) being i's position relative to that
+// The leaves of a neighbour list (a leaf's: all its entries, or those given) that particle i
+// may reach: f(sx, sy, sz, other) for each, (sx, sy, sz) being i's position relative to that
 // leaf's periodic image. A leaf is skipped when `visit_key` leaves it out, or when its current
 // box is at least max(reach_squared_i, the leaf's largest reach squared) away (symmetric
 // interactions) or reach_squared_i away (one-sided ones). With `later` (and no visit_key), the

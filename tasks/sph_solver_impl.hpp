@@ -984,9 +984,7 @@ class SphSolverImpl final : public HydroSolver {
         // The bounds on i's reaches in this step's force and push: its leaf's planned radius
         // (the ghost keeps its h below it) and the support of its previous density loop (the
         // kick correction's).
-        const double seen_squared =
-            consistent_kick_ && fields_.ti_end[i] > fields_.ti_begin[i] ? seen_support_squared(i)
-                                                                         : 0.0;
+        const double seen_squared = corrects_kick(i) ? seen_support_squared(i) : 0.0;
         if (listed.index.size() < listed.used + list_size)
           listed.index.resize(std::max(listed.used + list_size, 2 * listed.index.size()));
         ListedEntries later{reach_bound_squared(std::max(leaf.radius * leaf.radius, seen_squared)),
@@ -1181,7 +1179,7 @@ class SphSolverImpl final : public HydroSolver {
         // (whose pairs its neighbours took during the step; outside both current supports a
         // pair adds no force now, so the force's own sum keeps to those).
         const IntegerTime step_i = ti_end[i] - ti_begin[i];
-        const bool correct_kick = consistent_kick_ && step_i > 0;
+        const bool correct_kick = corrects_kick(i);
         const auto step = static_cast<double>(step_i);
         const double seen_squared = correct_kick ? seen_support_squared(i) : 0.0;
         const Reach seen_reach{std::max(pi.H_squared, seen_squared), support_squared};
@@ -1258,6 +1256,13 @@ class SphSolverImpl final : public HydroSolver {
         }
       }
     }
+  }
+
+  // Whether active particle i's force corrects its kick (a step of nonzero length with the
+  // neighbour-consistent kick): its force walk then reaches the support of its previous
+  // density loop too, which the entries its density walk records must cover.
+  bool corrects_kick(std::size_t i) const {
+    return consistent_kick_ && fields_.ti_end[i] > fields_.ti_begin[i];
   }
 
   double seen_support_squared(std::size_t i) const {

@@ -939,15 +939,16 @@ class SphSolverImpl final : public HydroSolver {
   // step; docs/performance.md.)
   static constexpr double candidate_margin = 1.03;
   // With `later`, the collection also records the entries of the leaf's list that i's force
-  // walk and push need test (ListedEntries).
+  // walk and push need test (ListedEntries). `entries`: those of the list to test.
+  template <class Entries>
   void compute_particle_density(std::size_t c, const Leaf& leaf, std::size_t i,
-                                NeighbourCandidates& candidates,
+                                NeighbourCandidates& candidates, const Entries& entries,
                                 ListedEntries* later = nullptr) {
     const double H = K::gamma * gas_.h[i];
     if (H * H > candidates.reach_squared)
       collect_candidates(tree_, leaf, i, positions(),
                          candidate_margin * candidate_margin * H * H, leaf_box_.data(),
-                         candidates, later);
+                         candidates, later, entries);
     if (sphenix_) {
       const SphenixDensityIncrement d = density_sum<true>(i, candidates);
       fields_.laplace_u[i] = d.laplace_sum;  // raw sum until the ghost finishes it
@@ -968,38 +969,71 @@ class SphSolverImpl final : public HydroSolver {
 
   // The density loop of the cell's active particles, each iterated to its h: Newton-Raphson
   // on ln h, re-running the density loop until the step is below SPH:h_tolerance.
+  // In a leaf with several active particles, the entries of its list that any of them may
+  // need in this step (collected for a support up to its planned radius or its own, or
+  // recorded for the force) are found once against the leaf's box (NearEntries), and each
+  // particle's walks test only those, in one vectorised loop; the same leaves are visited,
+  // in the same order.
+  // (Filled for every active leaf instead, the 64^3 Sedov run took the same time.)
+  static constexpr std::int32_t active_for_leaf_entries = 2;
   void compute_density(std::size_t c) {
     const TaskCell& cell = tree_.task_cells()[c];
     const auto leaves = tree_.leaves();
     thread_local NeighbourCandidates candidates;
+    thread_local NearEntries near_entries;
     CellListedEntries& listed = listed_[c];
     listed.used = 0;
+    constexpr double margin_squared = candidate_margin * candidate_margin;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
-      const std::size_t list_size = tree_.leaf_neighbours(leaf).size();
+      const auto neighbours = tree_.leaf_neighbours(leaf);
+      const std::size_t list_size = neighbours.size();
+      // The bounds on an active particle's reaches in this step's force and push: its leaf's
+      // planned radius (the ghost keeps its h below it) and the support of its previous
+      // density loop (the kick correction's).
+      auto record_bound = [&](std::size_t i) {
+        const double seen_squared = corrects_kick(i) ? seen_support_squared(i) : 0.0;
+        return reach_bound_squared(std::max(leaf.radius * leaf.radius, seen_squared));
+      };
+      std::int32_t active = 0;
+      double bound_squared = margin_squared * leaf.radius * leaf.radius;
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         if (!is_active(i)) continue;
-        candidates.reach_squared = -1.0;  // none collected for i yet
-        // The bounds on i's reaches in this step's force and push: its leaf's planned radius
-        // (the ghost keeps its h below it) and the support of its previous density loop (the
-        // kick correction's).
-        const double seen_squared = corrects_kick(i) ? seen_support_squared(i) : 0.0;
-        if (listed.index.size() < listed.used + list_size)
-          listed.index.resize(std::max(listed.used + list_size, 2 * listed.index.size()));
-        ListedEntries later{reach_bound_squared(std::max(leaf.radius * leaf.radius, seen_squared)),
-                            leaf_reach_bound_squared_.data(), listed.index.data() + listed.used};
-        compute_particle_density(c, leaf, i, candidates, &later);
-        listed_begin_[i] = static_cast<std::uint32_t>(listed.used);
-        listed_size_[i] = static_cast<std::uint32_t>(later.size);
-        listed.used += later.size;
-        if (settings_.iterate_h) iterate_smoothing_length(c, leaf, i, candidates);
+        ++active;
+        const double H = K::gamma * gas_.h[i];
+        bound_squared = std::max({bound_squared, margin_squared * H * H, record_bound(i)});
+      }
+      if (active == 0) continue;
+      auto walk = [&](const auto& entries) {
+        for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
+          const auto i = static_cast<std::size_t>(ii);
+          if (!is_active(i)) continue;
+          candidates.reach_squared = -1.0;  // none collected for i yet
+          if (listed.index.size() < listed.used + list_size)
+            listed.index.resize(std::max(listed.used + list_size, 2 * listed.index.size()));
+          ListedEntries later{record_bound(i), leaf_reach_bound_squared_.data(),
+                              listed.index.data() + listed.used};
+          compute_particle_density(c, leaf, i, candidates, entries, &later);
+          listed_begin_[i] = static_cast<std::uint32_t>(listed.used);
+          listed_size_[i] = static_cast<std::uint32_t>(later.size);
+          listed.used += later.size;
+          if (settings_.iterate_h) iterate_smoothing_length(c, leaf, i, candidates, entries);
+        }
+      };
+      if (active < active_for_leaf_entries) {
+        walk(AllEntries{});
+      } else {
+        near_entries.fill(neighbours, leaf_box_[l], leaf_box_.data(), bound_squared,
+                          leaf_reach_bound_squared_.data());
+        walk(&near_entries);
       }
     }
   }
 
+  template <class Entries>
   void iterate_smoothing_length(std::size_t c, const Leaf& leaf, std::size_t i,
-                                NeighbourCandidates& candidates) {
+                                NeighbourCandidates& candidates, const Entries& entries) {
     CellReport& report = reports_[c];
     const SphParameters& sp = settings_.sph;
     const double cap = leaf.radius / K::gamma;
@@ -1024,7 +1058,7 @@ class SphSolverImpl final : public HydroSolver {
       }
       if (std::abs(h_new - h) < sp.h_tolerance * h) return;
       gas_.h[i] = h_new;
-      compute_particle_density(c, leaf, i, candidates);
+      compute_particle_density(c, leaf, i, candidates, entries);
     }
     report.warnings.push_back(describe(i, c) + ": h did not converge in " +
                               std::to_string(sp.max_ghost_iterations) +

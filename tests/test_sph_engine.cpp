@@ -645,6 +645,99 @@ TEST(NeighbourLoops, RecordedEntriesVisitWhatTheWholeListVisits) {
   EXPECT_GT(recorded, listed / 10);
 }
 
+// A leaf's NearEntries (its list's entries near the leaf's box, in arrays) collect for each
+// of its particles exactly the candidates that a walk over the whole list collects, in the
+// same order, for reaches up to the bound it was filled with, and record every entry the
+// whole list's walk records. The leaves' particles are scattered over a wide range of radii,
+// so that the bound leaves out some entries of most lists.
+TEST(NeighbourLoops, NearEntriesCollectWhatTheWholeListCollects) {
+  Box box;
+  box.size = {1.0, 1.0, 1.0};
+  box.periodic = true;
+  box.dimension = 3;
+  const std::size_t n = 3000;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<double> x(n), y(n), z(n), r(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = unit(rng), y[i] = unit(rng), z[i] = unit(rng);
+    r[i] = 0.02 * std::pow(10.0, unit(rng));
+  }
+  TreeParameters params;
+  params.task_cell_size = 100;
+  params.leaf_size = 24;
+  std::vector<std::size_t> order;
+  CellTree tree = CellTree::build(box, x, y, z, r, params, order);
+  auto reorder = [&](std::vector<double>& a) {
+    const std::vector<double> old = a;
+    for (std::size_t i = 0; i < n; ++i) a[i] = old[order[i]];
+  };
+  reorder(x), reorder(y), reorder(z), reorder(r);
+  tree.finish(x, y, z, r);
+  const auto leaves = tree.leaves();
+  std::vector<BoundingBox> boxes(leaves.size());
+  std::vector<double> bound(leaves.size());
+  for (std::size_t l = 0; l < leaves.size(); ++l) {
+    BoundingBox& b = boxes[l];
+    b.lo = {x[leaves[l].begin], y[leaves[l].begin], z[leaves[l].begin]};
+    b.hi = b.lo;
+    for (std::int32_t i = leaves[l].begin; i < leaves[l].end; ++i) {
+      b.lo = {std::min(b.lo[0], x[i]), std::min(b.lo[1], y[i]), std::min(b.lo[2], z[i])};
+      b.hi = {std::max(b.hi[0], x[i]), std::max(b.hi[1], y[i]), std::max(b.hi[2], z[i])};
+    }
+    bound[l] = leaves[l].radius * leaves[l].radius;
+  }
+  const PositionView pos{x.data(), y.data(), z.data()};
+  std::size_t listed = 0, near_total = 0, recorded_whole = 0, recorded_near = 0, compared = 0;
+  NearEntries near;
+  NeighbourCandidates whole_candidates, near_candidates;
+  std::vector<std::uint32_t> whole_index, near_index;
+  for (std::size_t l = 0; l < leaves.size(); l += 2) {
+    const Leaf& leaf = leaves[l];
+    const auto list = tree.leaf_neighbours(leaf);
+    // Each particle's walk records with the bound of its leaf, and collects with reaches up to
+    // its own radius, which is at most its leaf's planned radius.
+    const double fill_bound = bound[l];
+    near.fill(list, boxes[l], boxes.data(), fill_bound, bound.data());
+    listed += list.size();
+    near_total += near.size();
+    for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      for (const double f : {0.3, 1.0}) {
+        const double reach_squared = f * f * r[i] * r[i];
+        whole_index.assign(list.size(), 0);
+        near_index.assign(list.size(), 0);
+        ListedEntries whole_later{bound[l], bound.data(), whole_index.data()};
+        ListedEntries near_later{bound[l], bound.data(), near_index.data()};
+        collect_candidates(tree, leaf, i, pos, reach_squared, boxes.data(), whole_candidates,
+                           &whole_later);
+        collect_candidates(tree, leaf, i, pos, reach_squared, boxes.data(), near_candidates,
+                           &near_later, &near);
+        ASSERT_EQ(whole_candidates.size, near_candidates.size) << "particle " << i;
+        for (std::size_t k = 0; k < whole_candidates.size; ++k) {
+          ASSERT_EQ(whole_candidates.index[k], near_candidates.index[k]) << "particle " << i;
+          ASSERT_EQ(whole_candidates.r2[k], near_candidates.r2[k]) << "particle " << i;
+          ASSERT_EQ(whole_candidates.dx[k], near_candidates.dx[k]) << "particle " << i;
+        }
+        compared += whole_candidates.size;
+        // Every entry the whole list's walk records, the near entries' walk records too.
+        const std::vector<std::uint32_t> w(whole_index.begin(),
+                                           whole_index.begin() + whole_later.size);
+        const std::vector<std::uint32_t> s(near_index.begin(),
+                                           near_index.begin() + near_later.size);
+        ASSERT_TRUE(std::includes(s.begin(), s.end(), w.begin(), w.end())) << "particle " << i;
+        recorded_whole += w.size();
+        recorded_near += s.size();
+      }
+    }
+  }
+  EXPECT_GT(compared, 10000u);
+  // The bound leaves out a part of the lists (so the test would notice entries left out
+  // wrongly), and the near entries record what the whole list records, to rounding.
+  EXPECT_LT(near_total, listed * 95 / 100);
+  EXPECT_LE(recorded_near, recorded_whole + recorded_whole / 1000);
+}
+
 // The ghost's Newton step on ln h: where rho(h) is a power law A h^-p (p = 0: a uniform
 // medium) one step from within the factor-2 limit lands on h = eta (m / rho)^(1/nu) to
 // round-off, for the step F = rho - m (eta/h)^nu would leave (nu + 1) (dh/h)^2 behind. Far

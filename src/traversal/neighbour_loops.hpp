@@ -354,22 +354,148 @@ struct NeighbourCandidates {
   }
 };
 
+// The entries of a leaf's neighbour list that some point of the leaf's current box may find
+// nearer than max(bound_squared, bound_squared_of[leaf]), in the list's order, with the data
+// their tests read (the shift, the other leaf's current box and bound) copied into arrays, so
+// that the walk of each particle of the leaf (for_each_leaf_in_reach below) tests them in one
+// vectorised loop instead of one entry at a time through the other leaf's index. The box-to-
+// box distance is at most that from any point in the box, also in floating point (the same
+// subtractions, of coordinates at least as near; `rounding` covers a sum of squares
+// contracted differently), so the walks visit and record what walks over the whole list
+// would (a few more recorded entries at most, within rounding), for particles in the box
+// with reaches and bounds up to these. The density task fills one per leaf with several
+// active particles; in the 64^3 Sedov blast it keeps 83 % of the entries, and the density
+// walks took 5 % less of the run's time (docs/performance.md, 2026-12-22).
+class NearEntries {
+ public:
+  static constexpr double rounding = 1.0 + 1e-9;
+
+  void fill(std::span<const LeafNeighbour> neighbours, const BoundingBox& box,
+            const BoundingBox* boxes, double bound_squared, const double* bound_squared_of) {
+    const std::size_t room = neighbours.size() + 1;
+    if (entry_.size() < room) {
+      entry_.resize(room);
+      visit_.resize(room);
+      leaf_.resize(room);
+      for (auto* a : {&shift_x_, &shift_y_, &shift_z_, &lo_x_, &lo_y_, &lo_z_, &hi_x_, &hi_y_,
+                      &hi_z_, &bound_of_, &d2_})
+        a->resize(room);
+    }
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < neighbours.size(); ++k) {
+      const LeafNeighbour& nb = neighbours[k];
+      const BoundingBox& b = boxes[nb.leaf];
+      double d2 = 0.0;
+      for (int d = 0; d < 3; ++d) {
+        const double gap = std::max({0.0, b.lo[d] - (box.hi[d] - nb.shift[d]),
+                                     (box.lo[d] - nb.shift[d]) - b.hi[d]});
+        d2 += gap * gap;
+      }
+      const double bound = std::max(bound_squared, bound_squared_of[nb.leaf]);
+      // Written always, kept if near: no branch to mispredict.
+      entry_[n] = static_cast<std::uint32_t>(k);
+      leaf_[n] = nb.leaf;
+      shift_x_[n] = nb.shift[0];
+      shift_y_[n] = nb.shift[1];
+      shift_z_[n] = nb.shift[2];
+      lo_x_[n] = b.lo[0];
+      lo_y_[n] = b.lo[1];
+      lo_z_[n] = b.lo[2];
+      hi_x_[n] = b.hi[0];
+      hi_y_[n] = b.hi[1];
+      hi_z_[n] = b.hi[2];
+      bound_of_[n] = bound_squared_of[nb.leaf];
+      n += d2 < rounding * bound ? 1 : 0;
+    }
+    size_ = n;
+  }
+
+  // The leaves of these entries that particle i (in the box) reaches, r^2 < reach_squared,
+  // for a one-sided interaction: f(sx, sy, sz, other) for each, as for_each_leaf_in_reach
+  // gives them; with `later`, the entries within its bounds are recorded into it.
+  template <class F>
+  void for_each_leaf_in_reach(const CellTree& tree, std::size_t i, PositionView pos,
+                              double reach_squared, F&& f, ListedEntries* later) {
+    const double xi = pos.x[i], yi = pos.y[i], zi = pos.z[i];
+    const std::size_t n = size_;
+    double* const d2 = d2_.data();
+    // The distances as point_box_distance_squared computes them, vectorised by the compiler.
+    const double *sx = shift_x_.data(), *sy = shift_y_.data(), *sz = shift_z_.data();
+    const double *lx = lo_x_.data(), *ly = lo_y_.data(), *lz = lo_z_.data();
+    const double *hx = hi_x_.data(), *hy = hi_y_.data(), *hz = hi_z_.data();
+    for (std::size_t k = 0; k < n; ++k) {
+      const double px = xi - sx[k], py = yi - sy[k], pz = zi - sz[k];
+      const double dx = std::max(std::max(0.0, lx[k] - px), px - hx[k]);
+      const double dy = std::max(std::max(0.0, ly[k] - py), py - hy[k]);
+      const double dz = std::max(std::max(0.0, lz[k] - pz), pz - hz[k]);
+      d2[k] = dx * dx + dy * dy + dz * dz;
+    }
+    if (later) {
+      const double bound_i = rounding * later->bound_squared_i;
+      const double* bound_of = bound_of_.data();
+      for (std::size_t k = 0; k < n; ++k) {
+        later->index[later->size] = entry_[k];
+        later->size += d2[k] < std::max(bound_i, rounding * bound_of[k]) ? 1 : 0;
+      }
+    }
+    const double limit = rounding * reach_squared;
+    const auto leaves = tree.leaves();
+    std::uint32_t* const visit = visit_.data();
+    std::size_t m = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      visit[m] = static_cast<std::uint32_t>(k);
+      m += d2[k] < limit ? 1 : 0;
+    }
+    // The positions of the next leaf to visit are fetched while this one is filtered: a
+    // leaf's particles are contiguous, but each leaf starts a new stream that the hardware
+    // prefetchers have not seen (3 % of the 64^3 Sedov run, docs/performance.md).
+    auto prefetch = [&](std::size_t v) {
+      const Leaf& o = leaves[leaf_[visit[v]]];
+      for (std::int32_t j = o.begin; j < o.end; j += 8) {
+        __builtin_prefetch(pos.x + j);
+        __builtin_prefetch(pos.y + j);
+        __builtin_prefetch(pos.z + j);
+      }
+    };
+    if (m > 0) prefetch(0);
+    for (std::size_t v = 0; v < m; ++v) {
+      if (v + 1 < m) prefetch(v + 1);
+      const std::size_t k = visit[v];
+      f(xi - sx[k], yi - sy[k], zi - sz[k], leaves[leaf_[k]]);
+    }
+  }
+
+  std::size_t size() const { return size_; }
+
+ private:
+  std::vector<std::uint32_t> entry_, visit_;
+  std::vector<std::int32_t> leaf_;
+  std::vector<double> shift_x_, shift_y_, shift_z_, lo_x_, lo_y_, lo_z_, hi_x_, hi_y_, hi_z_;
+  std::vector<double> bound_of_, d2_;
+  std::size_t size_ = 0;
+};
+
 // With `later`, the entries of the list within its bounds are recorded too (ListedEntries).
+// `entries` are those of the leaf's list to test: AllEntries, or a NearEntries* filled for the
+// leaf with bounds up to reach_squared and later's.
+template <class Entries = AllEntries>
 inline void collect_candidates(const CellTree& tree, const Leaf& leaf, std::size_t i,
                                PositionView pos, double reach_squared, const BoundingBox* boxes,
-                               NeighbourCandidates& out, ListedEntries* later = nullptr) {
+                               NeighbourCandidates& out, ListedEntries* later = nullptr,
+                               const Entries& entries = {}) {
   out.size = 0;
   out.reach_squared = reach_squared;
-  for_each_leaf_in_reach(
-      tree, tree.leaf_neighbours(leaf), AllEntries{}, i, pos, reach_squared, LeafExtents{boxes},
-      [&](double sx, double sy, double sz, const Leaf& other) {
-        out.make_room(out.size + static_cast<std::size_t>(other.end - other.begin) +
-                      filter_slack);
-        out.size = filter_within_reach(sx, sy, sz, pos, other.begin, other.end, reach_squared,
-                                       nullptr, out.index.data(), out.dx.data(), out.dy.data(),
-                                       out.dz.data(), out.r2.data(), out.size);
-      },
-      later);
+  auto collect = [&](double sx, double sy, double sz, const Leaf& other) {
+    out.make_room(out.size + static_cast<std::size_t>(other.end - other.begin) + filter_slack);
+    out.size = filter_within_reach(sx, sy, sz, pos, other.begin, other.end, reach_squared,
+                                   nullptr, out.index.data(), out.dx.data(), out.dy.data(),
+                                   out.dz.data(), out.r2.data(), out.size);
+  };
+  if constexpr (std::is_same_v<Entries, NearEntries*>)
+    entries->for_each_leaf_in_reach(tree, i, pos, reach_squared, collect, later);
+  else
+    for_each_leaf_in_reach(tree, tree.leaf_neighbours(leaf), entries, i, pos, reach_squared,
+                           LeafExtents{boxes}, collect, later);
 }
 
 // gather_particle, and in the same walk over the neighbour list the collection into `out` of

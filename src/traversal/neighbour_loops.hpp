@@ -248,6 +248,9 @@ class LaneSums {
 struct AllEntries {};
 using SomeEntries = std::span<const std::uint32_t>;
 
+// The callers' per-entry lambdas are forced inline too: left out of line (as GCC left the
+// force walk's), each entry paid a call with a 64-byte-aligned frame, and the 64^3 Sedov run
+// took 3.7 % longer (docs/performance.md, 2026-12-22).
 template <class Entries, class F>
 [[gnu::always_inline]] inline void for_each_entry(const Entries& entries, std::size_t n, F&& f) {
   if constexpr (std::is_same_v<Entries, AllEntries>) {
@@ -287,7 +290,7 @@ inline void for_each_leaf_in_reach(const CellTree& tree,
                                    ListedEntries* later = nullptr) {
   const double xi = pos.x[i], yi = pos.y[i], zi = pos.z[i];
   const auto leaves = tree.leaves();
-  for_each_entry(entries, neighbours.size(), [&](std::size_t k) {
+  for_each_entry(entries, neighbours.size(), [&](std::size_t k) __attribute__((always_inline)) {
     const LeafNeighbour& nb = neighbours[k];
     if (extents.visit_key && !(extents.visit_key[nb.leaf] < extents.visit_below)) return;
     const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
@@ -517,7 +520,7 @@ template <class Sum, class Entries, class Pair, class CollectLeaf>
   out.reach_squared = -1.0;  // filtered by keys too: not the candidates of any one-sided reach
   const double xi = pos.x[i], yi = pos.y[i], zi = pos.z[i];
   const auto leaves = tree.leaves();
-  for_each_entry(entries, neighbours.size(), [&](std::size_t k) {
+  for_each_entry(entries, neighbours.size(), [&](std::size_t k) __attribute__((always_inline)) {
     const LeafNeighbour& nb = neighbours[k];
     const double sx = xi - nb.shift[0], sy = yi - nb.shift[1], sz = zi - nb.shift[2];
     const double leaf_max = extents.max_reach_squared ? extents.max_reach_squared[nb.leaf] : 0.0;

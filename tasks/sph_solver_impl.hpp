@@ -847,26 +847,15 @@ class SphSolverImpl final : public HydroSolver {
     const double t = timeline_.physical_time(now_);
     const double dt = t - timeline_.physical_time(state.ti_drift);
     const auto leaves = tree_.leaves();
+    const bool xsph = settings_.sph.xsph_epsilon > 0.0;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
       const double cap = leaf.radius / K::gamma;
+      const bool too_far = xsph ? drift_particles<true>(leaf, dt, t)
+                                : drift_particles<false>(leaf, dt, t);
+      if (too_far) report.tree_limited = true;
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
-        const auto w = drift_velocity(i);
-        const double dx = w[0] * dt + fields_.pending_dx[i];
-        const double dy = w[1] * dt + fields_.pending_dy[i];
-        const double dz = w[2] * dt + fields_.pending_dz[i];
-        gas_.x[i] += dx;
-        gas_.y[i] += dy;
-        gas_.z[i] += dz;
-        fields_.drift_since_rebuild[i] += std::sqrt(dx * dx + dy * dy + dz * dz);
-        fields_.pending_dx[i] = fields_.pending_dy[i] = fields_.pending_dz[i] = 0.0;
-        const double since_mid = t - mid_time(i);
-        fields_.vx_pred[i] = gas_.vx[i] + since_mid * fields_.ax[i];
-        fields_.vy_pred[i] = gas_.vy[i] + since_mid * fields_.ay[i];
-        fields_.vz_pred[i] = gas_.vz[i] + since_mid * fields_.az[i];
-        fields_.u_pred[i] = predicted_internal_energy(i, t);
-        if (fields_.drift_since_rebuild[i] > leaf.drift_allowed) report.tree_limited = true;
         if (!is_active(i)) continue;
         if (consistent_kick_) save_seen_factors(i);
         // h of a particle starting its density loop follows the volume since its last one
@@ -882,6 +871,71 @@ class SphSolverImpl final : public HydroSolver {
     state.max_drift = max_drift_since_refresh(c);
     state.max_pending = 0.0;
     state.ti_drift = now_;
+  }
+
+  // The drift of a leaf's particles by dt to time t: positions (with the wake-ups' pending
+  // shifts), the drift since the last refresh, and the predicted v and u (what drift_velocity,
+  // mid_time and predicted_internal_energy give, written out so that the compiler vectorises
+  // the loop: the arrays are distinct, `ivdep` tells it so). Returns whether a particle
+  // drifted further than its leaf allows.
+  template <bool with_xsph>
+  bool drift_particles(const Leaf& leaf, double dt, double t) {
+    double* x = gas_.x.data();
+    double* y = gas_.y.data();
+    double* z = gas_.z.data();
+    const double* vx = gas_.vx.data();
+    const double* vy = gas_.vy.data();
+    const double* vz = gas_.vz.data();
+    const double* u = gas_.u.data();
+    double* pending_dx = fields_.pending_dx.data();
+    double* pending_dy = fields_.pending_dy.data();
+    double* pending_dz = fields_.pending_dz.data();
+    double* drifted = fields_.drift_since_rebuild.data();
+    double* vx_pred = fields_.vx_pred.data();
+    double* vy_pred = fields_.vy_pred.data();
+    double* vz_pred = fields_.vz_pred.data();
+    double* u_pred = fields_.u_pred.data();
+    const double* ax = fields_.ax.data();
+    const double* ay = fields_.ay.data();
+    const double* az = fields_.az.data();
+    const double* du_dt = fields_.du_dt.data();
+    const double* xsph_x = fields_.xsph_x.data();
+    const double* xsph_y = fields_.xsph_y.data();
+    const double* xsph_z = fields_.xsph_z.data();
+    const IntegerTime* ti_begin = fields_.ti_begin.data();
+    const IntegerTime* ti_end = fields_.ti_end.data();
+    const double eps = settings_.sph.xsph_epsilon;
+    const double u_min = settings_.u_min, allowed = leaf.drift_allowed;
+    const Timeline timeline = timeline_;
+    int too_far = 0;
+#pragma GCC ivdep
+    for (std::int32_t i = leaf.begin; i < leaf.end; ++i) {
+      double wx = vx[i], wy = vy[i], wz = vz[i];
+      if constexpr (with_xsph) {
+        wx = vx[i] + eps * xsph_x[i];
+        wy = vy[i] + eps * xsph_y[i];
+        wz = vz[i] + eps * xsph_z[i];
+      }
+      const double dx = wx * dt + pending_dx[i];
+      const double dy = wy * dt + pending_dy[i];
+      const double dz = wz * dt + pending_dz[i];
+      x[i] += dx;
+      y[i] += dy;
+      z[i] += dz;
+      drifted[i] += std::sqrt(dx * dx + dy * dy + dz * dz);
+      pending_dx[i] = pending_dy[i] = pending_dz[i] = 0.0;
+      const double mid =
+          0.5 * (timeline.physical_time(ti_begin[i]) + timeline.physical_time(ti_end[i]));
+      const double since_mid = t - mid;
+      vx_pred[i] = vx[i] + since_mid * ax[i];
+      vy_pred[i] = vy[i] + since_mid * ay[i];
+      vz_pred[i] = vz[i] + since_mid * az[i];
+      u_pred[i] = std::max(u[i] + (t - mid) * du_dt[i], u_min);
+      too_far += drifted[i] > allowed ? 1 : 0;
+    }
+    if (settings_.eos.isothermal())
+      std::fill(u_pred + leaf.begin, u_pred + leaf.end, settings_.eos.u_isothermal);
+    return too_far > 0;
   }
 
   // What the neighbours of active particle i read of it during the step that ends now: the

@@ -851,8 +851,8 @@ class SphSolverImpl final : public HydroSolver {
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
       const double cap = leaf.radius / K::gamma;
-      const bool too_far = xsph ? drift_particles<true>(leaf, dt, t)
-                                : drift_particles<false>(leaf, dt, t);
+      const bool too_far = xsph ? drift_leaf<true>(leaf, dt, t)
+                                : drift_leaf<false>(leaf, dt, t);
       if (too_far) report.tree_limited = true;
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
@@ -879,7 +879,7 @@ class SphSolverImpl final : public HydroSolver {
   // the loop: the arrays are distinct, `ivdep` tells it so). Returns whether a particle
   // drifted further than its leaf allows.
   template <bool with_xsph>
-  bool drift_particles(const Leaf& leaf, double dt, double t) {
+  bool drift_leaf(const Leaf& leaf, double dt, double t) {
     double* x = gas_.x.data();
     double* y = gas_.y.data();
     double* z = gas_.z.data();

@@ -568,51 +568,72 @@ TEST(CellTree, LeafNeighbourListsEqualBruteForce) {
     }
 }
 
+// A tree over random particles in a periodic unit box with radii spread over a factor of 10,
+// finished, with the particles in its order, and its leaves' current boxes, largest squared
+// radii and squared planned radii: the setting of the walks' tests below.
+struct ScatteredTree {
+  std::vector<double> x, y, z, r;
+  CellTree tree;
+  std::vector<BoundingBox> boxes;
+  std::vector<double> reach, bound;
+
+  ScatteredTree(std::uint64_t seed, int leaf_size) {
+    Box box;
+    box.size = {1.0, 1.0, 1.0};
+    box.periodic = true;
+    box.dimension = 3;
+    const std::size_t n = 3000;
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    x.resize(n), y.resize(n), z.resize(n), r.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] = unit(rng), y[i] = unit(rng), z[i] = unit(rng);
+      r[i] = 0.02 * std::pow(10.0, unit(rng));
+    }
+    TreeParameters params;
+    params.task_cell_size = 100;
+    params.leaf_size = leaf_size;
+    std::vector<std::size_t> order;
+    tree = CellTree::build(box, x, y, z, r, params, order);
+    auto reorder = [&](std::vector<double>& a) {
+      const std::vector<double> old = a;
+      for (std::size_t i = 0; i < n; ++i) a[i] = old[order[i]];
+    };
+    reorder(x), reorder(y), reorder(z), reorder(r);
+    tree.finish(x, y, z, r);
+    const auto leaves = tree.leaves();
+    boxes.resize(leaves.size());
+    reach.assign(leaves.size(), 0.0);
+    bound.resize(leaves.size());
+    for (std::size_t l = 0; l < leaves.size(); ++l) {
+      BoundingBox& b = boxes[l];
+      b.lo = {x[leaves[l].begin], y[leaves[l].begin], z[leaves[l].begin]};
+      b.hi = b.lo;
+      for (std::int32_t i = leaves[l].begin; i < leaves[l].end; ++i) {
+        b.lo = {std::min(b.lo[0], x[i]), std::min(b.lo[1], y[i]), std::min(b.lo[2], z[i])};
+        b.hi = {std::max(b.hi[0], x[i]), std::max(b.hi[1], y[i]), std::max(b.hi[2], z[i])};
+        reach[l] = std::max(reach[l], r[i] * r[i]);
+      }
+      bound[l] = leaves[l].radius * leaves[l].radius;
+    }
+  }
+  PositionView positions() const { return {x.data(), y.data(), z.data()}; }
+};
+
 // The entries a density walk records (ListedEntries) against a walk over the whole list: for
 // any reach of the particle up to its leaf's planned radius, and leaves' reaches up to theirs,
 // walking only the recorded entries visits the same leaves in the same order. Radii spread
 // over a factor of 10 in a periodic box; the recording must also leave entries out (else the
 // test would show nothing).
 TEST(NeighbourLoops, RecordedEntriesVisitWhatTheWholeListVisits) {
-  Box box;
-  box.size = {1.0, 1.0, 1.0};
-  box.periodic = true;
-  box.dimension = 3;
-  const std::size_t n = 3000;
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<double> x(n), y(n), z(n), r(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    x[i] = unit(rng), y[i] = unit(rng), z[i] = unit(rng);
-    r[i] = 0.02 * std::pow(10.0, unit(rng));
-  }
-  TreeParameters params;
-  params.task_cell_size = 100;
-  params.leaf_size = 12;
-  std::vector<std::size_t> order;
-  CellTree tree = CellTree::build(box, x, y, z, r, params, order);
-  auto reorder = [&](std::vector<double>& a) {
-    const std::vector<double> old = a;
-    for (std::size_t i = 0; i < n; ++i) a[i] = old[order[i]];
-  };
-  reorder(x), reorder(y), reorder(z), reorder(r);
-  tree.finish(x, y, z, r);
-  // The leaves' current boxes and largest squared reaches, and the bounds on those.
+  const ScatteredTree t(7, 12);
+  const CellTree& tree = t.tree;
   const auto leaves = tree.leaves();
-  std::vector<BoundingBox> boxes(leaves.size());
-  std::vector<double> reach(leaves.size(), 0.0), bound(leaves.size());
-  for (std::size_t l = 0; l < leaves.size(); ++l) {
-    BoundingBox& b = boxes[l];
-    b.lo = {x[leaves[l].begin], y[leaves[l].begin], z[leaves[l].begin]};
-    b.hi = b.lo;
-    for (std::int32_t i = leaves[l].begin; i < leaves[l].end; ++i) {
-      b.lo = {std::min(b.lo[0], x[i]), std::min(b.lo[1], y[i]), std::min(b.lo[2], z[i])};
-      b.hi = {std::max(b.hi[0], x[i]), std::max(b.hi[1], y[i]), std::max(b.hi[2], z[i])};
-      reach[l] = std::max(reach[l], r[i] * r[i]);
-    }
-    bound[l] = leaves[l].radius * leaves[l].radius;
-  }
-  const PositionView pos{x.data(), y.data(), z.data()};
+  const std::vector<double>& r = t.r;
+  const std::vector<double>& reach = t.reach;
+  const std::vector<double>& bound = t.bound;
+  const std::vector<BoundingBox>& boxes = t.boxes;
+  const PositionView pos = t.positions();
   std::size_t listed = 0, recorded = 0;
   std::vector<std::uint32_t> index;
   for (std::size_t l = 0; l < leaves.size(); l += 3) {
@@ -651,43 +672,13 @@ TEST(NeighbourLoops, RecordedEntriesVisitWhatTheWholeListVisits) {
 // whole list's walk records. The leaves' particles are scattered over a wide range of radii,
 // so that the bound leaves out some entries of most lists.
 TEST(NeighbourLoops, NearEntriesCollectWhatTheWholeListCollects) {
-  Box box;
-  box.size = {1.0, 1.0, 1.0};
-  box.periodic = true;
-  box.dimension = 3;
-  const std::size_t n = 3000;
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<double> x(n), y(n), z(n), r(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    x[i] = unit(rng), y[i] = unit(rng), z[i] = unit(rng);
-    r[i] = 0.02 * std::pow(10.0, unit(rng));
-  }
-  TreeParameters params;
-  params.task_cell_size = 100;
-  params.leaf_size = 24;
-  std::vector<std::size_t> order;
-  CellTree tree = CellTree::build(box, x, y, z, r, params, order);
-  auto reorder = [&](std::vector<double>& a) {
-    const std::vector<double> old = a;
-    for (std::size_t i = 0; i < n; ++i) a[i] = old[order[i]];
-  };
-  reorder(x), reorder(y), reorder(z), reorder(r);
-  tree.finish(x, y, z, r);
+  const ScatteredTree t(11, 24);
+  const CellTree& tree = t.tree;
   const auto leaves = tree.leaves();
-  std::vector<BoundingBox> boxes(leaves.size());
-  std::vector<double> bound(leaves.size());
-  for (std::size_t l = 0; l < leaves.size(); ++l) {
-    BoundingBox& b = boxes[l];
-    b.lo = {x[leaves[l].begin], y[leaves[l].begin], z[leaves[l].begin]};
-    b.hi = b.lo;
-    for (std::int32_t i = leaves[l].begin; i < leaves[l].end; ++i) {
-      b.lo = {std::min(b.lo[0], x[i]), std::min(b.lo[1], y[i]), std::min(b.lo[2], z[i])};
-      b.hi = {std::max(b.hi[0], x[i]), std::max(b.hi[1], y[i]), std::max(b.hi[2], z[i])};
-    }
-    bound[l] = leaves[l].radius * leaves[l].radius;
-  }
-  const PositionView pos{x.data(), y.data(), z.data()};
+  const std::vector<double>& r = t.r;
+  const std::vector<double>& bound = t.bound;
+  const std::vector<BoundingBox>& boxes = t.boxes;
+  const PositionView pos = t.positions();
   std::size_t listed = 0, near_total = 0, recorded_whole = 0, recorded_near = 0, compared = 0;
   NearEntries near;
   NeighbourCandidates whole_candidates, near_candidates;

@@ -4,6 +4,9 @@
 #include "app/simulation.hpp"
 
 #include <cstdlib>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 // MPI is initialised only when a launcher (mpirun, srun) started this process: a plain
 // single-process run then skips Open MPI's singleton start-up (about a second here).
@@ -13,7 +16,25 @@ static bool started_by_mpi_launcher() {
   return false;
 }
 
+// Large arrays from the heap, and freed memory kept by the process. By default glibc maps each
+// large array on its own (above a threshold it adjusts as blocks are freed) and gives freed
+// memory back to the kernel, and the next array of that size faults its pages in again. A
+// run allocates and frees particle-sized arrays over and over (the outputs' copies of the
+// state, the rebuilds' scratch), and the steps' time came to depend on it: the 64^3 Sedov
+// steps took 20.9 s with every large array mapped on its own against 18.1 s with glibc's
+// choice here and 17.7 s with this, and an unrelated change of allocations moved glibc's
+// choice by 10 % (docs/performance.md, 2026-12-22). The footprint is the run's peak, which it
+// reaches anyway. (32 MiB is the largest threshold glibc accepts: larger arrays, of runs
+// above 4M particles, are still mapped, once each.)
+static void keep_freed_memory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
+}
+
 int main(int argc, char** argv) {
+  keep_freed_memory();
   const bool mpi = started_by_mpi_launcher();
   if (mpi) {
     int provided = 0;

@@ -24,8 +24,8 @@ static bool started_by_mpi_launcher() {
 // steps took 20.9 s with every large array mapped on its own against 18.1 s with glibc's
 // choice here and 17.7 s with this, and an unrelated change of allocations moved glibc's
 // choice by 10 % (docs/performance.md, 2026-12-22). The footprint is the run's peak, which it
-// reaches anyway. (32 MiB is the largest threshold glibc accepts: larger arrays, of runs
-// above 4M particles, are still mapped, once each.)
+// reaches anyway. (Arrays above 32 MiB, of runs above 4M particles, are still mapped: they are
+// allocated once each.)
 static void keep_freed_memory() {
 #if defined(__GLIBC__)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);

@@ -22,10 +22,10 @@ static bool started_by_mpi_launcher() {
 // run allocates and frees particle-sized arrays over and over (the outputs' copies of the
 // state, the rebuilds' scratch), and the steps' time came to depend on it: the 64^3 Sedov
 // steps took 20.9 s with every large array mapped on its own against 18.1 s with glibc's
-// choice here and 17.7 s with this, and an unrelated change of allocations moved glibc's
-// choice by 10 % (docs/performance.md, 2026-12-22). The footprint is the run's peak, which it
-// reaches anyway. (Arrays above 32 MiB, of runs above 4M particles, are still mapped: they are
-// allocated once each.)
+// choice here and 17.7 s with this, and an unrelated change of allocations cost them 8-10 %
+// through glibc's choice (docs/performance.md, 2026-12-22). The footprint stays at the run's
+// peak, which it reaches anyway. (Arrays above 32 MiB, in runs above 4M particles, are still
+// mapped on their own.)
 static void keep_freed_memory() {
 #if defined(__GLIBC__)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);

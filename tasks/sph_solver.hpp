@@ -73,8 +73,8 @@ class HydroSolver {
   virtual const StepStatistics& last_step() const = 0;
 
   // The gas state at physical time t (every particle drifted, velocities and energies
-  // predicted to t), written into `gas` and, if given, `fields`; the solver is not changed.
-  virtual void predict(double t, GasParticles& gas, SphFields* fields) const = 0;
+  // predicted to t), written into `gas`, in the order of fields(); the solver is not changed.
+  virtual void predict(double t, GasParticles& gas) const = 0;
 
   // Gas whose trajectory changed since the last call: between its kicks a particle drifts
   // on a straight line, x(t') = x(t) + w (t' - t) with its drift velocity w (v, plus XSPH's),

@@ -229,7 +229,7 @@ class SphSolverImpl final : public HydroSolver {
 
   const StepStatistics& last_step() const override { return stats_; }
 
-  void predict(double t, GasParticles& gas, SphFields* fields) const override {
+  void predict(double t, GasParticles& gas) const override {
     gas = gas_;
     const Box& box = settings_.box;
     const auto cells = tree_.task_cells();
@@ -254,7 +254,6 @@ class SphSolverImpl final : public HydroSolver {
         gas.h[i] = drifted_h(i, t);
       }
     });
-    if (fields) *fields = fields_;
   }
 
   void take_changed_trajectories(double t, ParticleTrajectories& out) override {

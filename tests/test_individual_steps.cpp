@@ -224,7 +224,7 @@ TEST(IndividualSteps, PopulationsStepInTheirOwnBinsAndActiveStepsMatchBruteForce
     // Brute force on the first step and whenever the slow (far cold) particles are active.
     if (steps == 1 || cold_active) {
       GasParticles now;
-      solver->predict(now_of(*solver, s), now, nullptr);
+      solver->predict(now_of(*solver, s), now);
       const Reference r = brute_force_active(now, gas.h, f, active, s, ended_step);
       double a_scale = 0, du_scale = 0;
       for (std::size_t i = 0; i < gas.size(); ++i) {
@@ -288,7 +288,7 @@ TEST(IndividualSteps, LimiterWakesSleepingNeighbours) {
       woken += solver->last_step().woken;
       const IntegerTime now = solver->current_time();
       GasParticles at;
-      solver->predict(now_of(*solver, s), at, nullptr);
+      solver->predict(now_of(*solver, s), at);
       for (std::size_t i = 0; i < gas.size(); ++i) {
         if (f.ti_begin[i] != now) continue;  // only the particles just active
         const double H2 = Kernel::gamma * Kernel::gamma * at.h[i] * at.h[i];
@@ -351,7 +351,7 @@ TEST(IndividualSteps, DriftedSmoothingLengthFollowsTheVolumeChange) {
   for (int step = 1; step <= 5; ++step) {
     const std::vector<double> h_before = gas.h;
     GasParticles drifted;
-    solver->predict(s.time.timeline.physical_time(solver->next_end()), drifted, nullptr);
+    solver->predict(s.time.timeline.physical_time(solver->next_end()), drifted);
     solver->step(step);
     for (std::size_t i = 0; i < gas.size(); ++i) {
       drifted_error += std::abs(std::log(drifted.h[i] / gas.h[i]));
@@ -397,7 +397,7 @@ TEST(IndividualSteps, ChangedTrajectoriesAreAllAFollowerOfTheGasNeeds) {
   // The largest distance between the follower's particle and predict()'s (periodic box).
   auto largest_miss = [&](double t) {
     GasParticles at;
-    solver->predict(t, at, nullptr);
+    solver->predict(t, at);
     double worst = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const Line& l = follower[f.ic_index[i]];

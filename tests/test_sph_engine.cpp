@@ -192,7 +192,7 @@ void compare_with_brute_force(bool periodic, SphScheme scheme = SphScheme::class
   solver->initialise();  // sorts `gas` into tree order and gives it the first half kick
   const SphFields& f = solver->fields();
   GasParticles at_start;  // the state the forces were computed from
-  solver->predict(0.0, at_start, nullptr);
+  solver->predict(0.0, at_start);
   const BruteForce b = brute_force<K>(at_start, s.box, s);
   const double a_scale = std::max({max_abs(b.ax), max_abs(b.ay), max_abs(b.az)});
   const double du_scale = max_abs(b.du_dt);
@@ -275,7 +275,7 @@ void compare_xsph_with_brute_force(bool periodic, SphScheme scheme) {
   const SphFields& f = solver->fields();
   ASSERT_EQ(f.xsph_x.size(), n);
   GasParticles at_start;
-  solver->predict(0.0, at_start, nullptr);
+  solver->predict(0.0, at_start);
   const PositionView pos{at_start.x.data(), at_start.y.data(), at_start.z.data()};
   const int images = periodic_images<K>(at_start, s.box);
   const std::vector<double>& rho = f.rho;  // equal to brute force: the tests above
@@ -877,7 +877,7 @@ GasParticles run_sod(int threads, int steps, bool global, double* energy_change 
   solver->initialise();
   for (int s = 1; s <= steps; ++s) solver->step(s);
   GasParticles gas;
-  solver->predict(settings.time.timeline.physical_time(solver->current_time()), gas, nullptr);
+  solver->predict(settings.time.timeline.physical_time(solver->current_time()), gas);
   if (energy_change) *energy_change = (total_energy(gas) - e0) / e0;
   if (momentum) {
     std::array<double, 4> p{0, 0, 0, 0};

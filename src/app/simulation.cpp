@@ -279,11 +279,15 @@ void Simulation::drift_all(ParticleStore& particles, double dt) const {
   drift_ballistic(particles.gas, state_.box, dt);
 }
 
-ParticleStore Simulation::predicted_state(double time, SphFields* fields,
+ParticleStore Simulation::predicted_state(double time,
                                           GravityOutputFields* gravity_fields) const {
-  ParticleStore copy = state_.particles;
+  ParticleStore copy;
+  // With hydrodynamics the solver's predict copies the gas (its arrays are state_'s) itself.
+  if (!hydro_) copy.gas = state_.particles.gas;
+  copy.dark_matter = state_.particles.dark_matter;
+  copy.stars = state_.particles.stars;
   if (gravity_) {
-    if (hydro_) hydro_->predict(time, copy.gas, fields);
+    if (hydro_) hydro_->predict(time, copy.gas);
     gravity_->predict(time, copy, gravity_fields,
                       hydro_ ? std::span<const std::uint32_t>(hydro_->fields().ic_index)
                              : std::span<const std::uint32_t>());
@@ -294,7 +298,7 @@ ParticleStore Simulation::predicted_state(double time, SphFields* fields,
     return copy;
   }
   drift_collisionless(copy, time - time_);
-  hydro_->predict(time, copy.gas, fields);
+  hydro_->predict(time, copy.gas);
   return copy;
 }
 
@@ -304,12 +308,12 @@ ConservedQuantities Simulation::totals_at(double time) const {
     return snapshot_totals_->totals;  // a full force evaluation saved
   if (gravity_) {
     GravityOutputFields g;
-    ConservedQuantities q = conserved_quantities(predicted_state(time, nullptr, &g));
+    ConservedQuantities q = conserved_quantities(predicted_state(time, &g));
     q.potential_energy = g.potential_energy;
     return q;
   }
   if (time == time_ && !hydro_) return conserved_quantities(state_.particles);
-  return conserved_quantities(predicted_state(time, nullptr));
+  return conserved_quantities(predicted_state(time));
 }
 
 SnapshotContent Simulation::snapshot_content(double time) const {
@@ -431,10 +435,9 @@ CellOccupancy occupancy_from_tree(const CellTree& tree, const KinematicArrays& p
 }  // namespace
 
 void Simulation::write_snapshot_at(double time) {
-  SphFields fields;
   GravityOutputFields gravity_fields;
-  ParticleStore copy =
-      predicted_state(time, hydro_ ? &fields : nullptr, gravity_ ? &gravity_fields : nullptr);
+  ParticleStore copy = predicted_state(time, gravity_ ? &gravity_fields : nullptr);
+  std::array<std::vector<double>, 3> hydro_acceleration;  // viewed by the content till written
   if (gravity_) {  // for a statistics output at the same time (totals_at)
     ConservedQuantities q = conserved_quantities(copy);
     q.potential_energy = gravity_fields.potential_energy;
@@ -452,13 +455,25 @@ void Simulation::write_snapshot_at(double time) {
       // Already in tree order, which starts with the top-level cells.
       t.cells = occupancy_from_tree(hydro_->tree(), copy.gas);
       t.fields = gas_output_fields(copy.gas);
-      if (fields.has_gravity())  // HydroAccelerations: the hydrodynamic part only
-        for (std::size_t i = 0; i < fields.size(); ++i) {
-          fields.ax[i] -= fields.gravity_ax[i];
-          fields.ay[i] -= fields.gravity_ay[i];
-          fields.az[i] -= fields.gravity_az[i];
+      // The solver's own arrays, in the order of copy.gas (nothing of them is predicted);
+      // HydroAccelerations is the hydrodynamic part only.
+      const SphFields& fields = hydro_->fields();
+      if (fields.has_gravity()) {
+        const std::array<const std::vector<double>*, 3> total{&fields.ax, &fields.ay, &fields.az};
+        const std::array<const std::vector<double>*, 3> gravity{
+            &fields.gravity_ax, &fields.gravity_ay, &fields.gravity_az};
+        for (int d = 0; d < 3; ++d) {
+          hydro_acceleration[d].resize(fields.size());
+          for (std::size_t i = 0; i < fields.size(); ++i)
+            hydro_acceleration[d][i] = (*total[d])[i] - (*gravity[d])[i];
         }
-      for (auto& f : sph_output_fields(fields)) t.fields.push_back(std::move(f));
+      }
+      const auto output = fields.has_gravity()
+                              ? sph_output_fields(fields, {hydro_acceleration[0],
+                                                           hydro_acceleration[1],
+                                                           hydro_acceleration[2]})
+                              : sph_output_fields(fields);
+      for (auto& f : output) t.fields.push_back(std::move(f));
       add_gravity_fields(t);
     } else {
       SortedWithGravity<GasParticles> both{copy.gas, gravity_ ? &gravity_fields.gas : nullptr};

@@ -51,7 +51,7 @@ class Simulation {
   SnapshotContent snapshot_content(double time) const;
   // The state at `time` (every particle drifted there, velocities and energies predicted),
   // for outputs between steps; the run's state is not touched.
-  ParticleStore predicted_state(double time, SphFields* fields,
+  ParticleStore predicted_state(double time,
                                 GravityOutputFields* gravity_fields = nullptr) const;
   void drift_collisionless(ParticleStore& particles, double dt) const;
   void drift_all(ParticleStore& particles, double dt) const;

@@ -1,7 +1,9 @@
 // The per-particle state of the SPH scheme, allocated only when a scene enables hydrodynamics.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "core/output_field.hpp"
@@ -127,8 +129,11 @@ struct SphFields {
   std::size_t size() const { return rho.size(); }
 };
 
-// The scheme's snapshot fields (SWIFT's names where the quantity is the same).
-inline std::vector<OutputField> sph_output_fields(const SphFields& s) {
+// The scheme's snapshot fields (SWIFT's names where the quantity is the same), views of `s`'s
+// arrays; HydroAccelerations from `hydro_acceleration` (the hydrodynamic part of s.ax, s.ay,
+// s.az, which hold gravity's too when it is on).
+inline std::vector<OutputField> sph_output_fields(
+    const SphFields& s, const std::array<std::span<const double>, 3>& hydro_acceleration) {
   std::vector<OutputField> f;
   f.push_back({.name = "Densities", .description = "Co-moving mass densities of the particles",
                .dimensions = dimension::density, .a_exponent = -3.0f,
@@ -142,7 +147,8 @@ inline std::vector<OutputField> sph_output_fields(const SphFields& s) {
                .description = "Accelerations of the particles from the hydrodynamic forces "
                               "(pressure and artificial viscosity)",
                .dimensions = dimension::acceleration,
-               .real_components = {s.ax, s.ay, s.az}});
+               .real_components = {hydro_acceleration[0], hydro_acceleration[1],
+                                   hydro_acceleration[2]}});
   f.push_back({.name = "InternalEnergyRates",
                .description = "Rates of change of the thermal energy per unit mass",
                .dimensions = dimension::energy_per_mass_rate,
@@ -178,6 +184,10 @@ inline std::vector<OutputField> sph_output_fields(const SphFields& s) {
                .dimensions = dimension::none, .convertible_to_comoving = false,
                .int_values = s.neighbours});
   return f;
+}
+
+inline std::vector<OutputField> sph_output_fields(const SphFields& s) {
+  return sph_output_fields(s, {s.ax, s.ay, s.az});
 }
 
 }  // namespace kestrel

@@ -17,6 +17,7 @@
 #include "domain/box.hpp"
 #include "domain/cell_tree.hpp"
 #include "domain/particles.hpp"
+#include "physics/conserved_quantities.hpp"
 #include "tasks/task_graph.hpp"
 #include "tasks/time_stepping.hpp"
 #include "physics/hydro/equation_of_state.hpp"
@@ -75,6 +76,11 @@ class HydroSolver {
   // The gas state at physical time t (every particle drifted, velocities and energies
   // predicted to t), written into `gas`, in the order of fields(); the solver is not changed.
   virtual void predict(double t, GasParticles& gas) const = 0;
+  // The gas's totals at physical time t, without predict()'s copy (the statistics' outputs):
+  // the sums of conserved_quantities() over the gas of predict(t), in the same order. Bitwise
+  // the same but for the angular momentum, whose cross products the compiler may fuse into
+  // FMAs the other way round (its round-off: 1e-17 in the Noh 2D run, about 0).
+  virtual ConservedQuantities predicted_totals(double t) const = 0;
 
   // Gas whose trajectory changed since the last call: between its kicks a particle drifts
   // on a straight line, x(t') = x(t) + w (t' - t) with its drift velocity w (v, plus XSPH's),

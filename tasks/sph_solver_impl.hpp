@@ -230,30 +230,40 @@ class SphSolverImpl final : public HydroSolver {
   const StepStatistics& last_step() const override { return stats_; }
 
   void predict(double t, GasParticles& gas) const override {
-    gas = gas_;
-    const Box& box = settings_.box;
+    gas = gas_;  // mass and id as they are
     const auto cells = tree_.task_cells();
     tbb::parallel_for(std::size_t{0}, cells.size(), [&](std::size_t c) {
       const double dt = t - timeline_.physical_time(cell_state_[c].ti_drift);
       for (std::int32_t ii = cells[c].begin; ii < cells[c].end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
-        const auto w = drift_velocity(i);
-        gas.x[i] += w[0] * dt + fields_.pending_dx[i];
-        gas.y[i] += w[1] * dt + fields_.pending_dy[i];
-        gas.z[i] += w[2] * dt + fields_.pending_dz[i];
-        if (box.periodic) {
-          gas.x[i] = box.wrap(gas.x[i], 0);
-          if (nu > 1) gas.y[i] = box.wrap(gas.y[i], 1);
-          if (nu > 2) gas.z[i] = box.wrap(gas.z[i], 2);
-        }
-        const double since_mid = t - mid_time(i);
-        gas.vx[i] += since_mid * fields_.ax[i];
-        gas.vy[i] += since_mid * fields_.ay[i];
-        gas.vz[i] += since_mid * fields_.az[i];
-        gas.u[i] = predicted_internal_energy(i, t);
+        const PredictedParticle p = predicted(i, t, dt);
+        gas.x[i] = p.x;
+        gas.y[i] = p.y;
+        gas.z[i] = p.z;
+        gas.vx[i] = p.vx;
+        gas.vy[i] = p.vy;
+        gas.vz[i] = p.vz;
+        gas.u[i] = p.u;
         gas.h[i] = drifted_h(i, t);
       }
     });
+  }
+
+  ConservedQuantities predicted_totals(double t) const override {
+    ConservedQuantities q;
+    const auto cells = tree_.task_cells();
+    std::size_t c = 0;  // the task cell of particle i: they hold the particles in order
+    double dt = 0;
+    auto state = [&](std::size_t i) {
+      if (c < cells.size() && static_cast<std::int32_t>(i) == cells[c].begin) {
+        dt = t - timeline_.physical_time(cell_state_[c].ti_drift);
+        ++c;
+      }
+      const PredictedParticle p = predicted(i, t, dt);
+      return ParticleState{gas_.mass[i], p.x, p.y, p.z, p.vx, p.vy, p.vz, p.u};
+    };
+    q.mass_gas = add_totals(gas_.size(), state, q);
+    return q;
   }
 
   void take_changed_trajectories(double t, ParticleTrajectories& out) override {
@@ -320,6 +330,31 @@ class SphSolverImpl final : public HydroSolver {
   // After the time-step task: the particles that were active start a step at now_.
   bool was_active(std::size_t i) const { return fields_.ti_begin[i] == now_; }
   double begin_time(std::size_t i) const { return timeline_.physical_time(fields_.ti_begin[i]); }
+  // Particle i at time t, dt after its cell's last drift (t - its ti_drift), without changing
+  // it: drifted (with the pending displacement of a wake-up), v and u predicted (h: drifted_h).
+  struct PredictedParticle {
+    double x, y, z, vx, vy, vz, u;
+  };
+  PredictedParticle predicted(std::size_t i, double t, double dt) const {
+    const Box& box = settings_.box;
+    const auto w = drift_velocity(i);
+    PredictedParticle p;
+    p.x = gas_.x[i] + (w[0] * dt + fields_.pending_dx[i]);
+    p.y = gas_.y[i] + (w[1] * dt + fields_.pending_dy[i]);
+    p.z = gas_.z[i] + (w[2] * dt + fields_.pending_dz[i]);
+    if (box.periodic) {
+      p.x = box.wrap(p.x, 0);
+      if (nu > 1) p.y = box.wrap(p.y, 1);
+      if (nu > 2) p.z = box.wrap(p.z, 2);
+    }
+    const double since_mid = t - mid_time(i);
+    p.vx = gas_.vx[i] + since_mid * fields_.ax[i];
+    p.vy = gas_.vy[i] + since_mid * fields_.ay[i];
+    p.vz = gas_.vz[i] + since_mid * fields_.az[i];
+    p.u = predicted_internal_energy(i, t);
+    return p;
+  }
+
   // The h of particle i at time t after its last density loop (drifted_log_h_change: its
   // volume's change to second order in t - t_0). The density loop starts its Newton
   // iteration there; predict() reports it for sleeping particles. In the 64^3 Sedov blast 71 %

@@ -313,7 +313,15 @@ ConservedQuantities Simulation::totals_at(double time) const {
     return q;
   }
   if (time == time_ && !hydro_) return conserved_quantities(state_.particles);
-  return conserved_quantities(predicted_state(time));
+  if (!hydro_) return conserved_quantities(predicted_state(time));
+  // The gas summed by the solver as it predicts it; a copy only of the collisionless particles.
+  ConservedQuantities q = hydro_->predicted_totals(time);
+  ParticleStore collisionless;
+  collisionless.dark_matter = state_.particles.dark_matter;
+  collisionless.stars = state_.particles.stars;
+  drift_collisionless(collisionless, time - time_);
+  add_collisionless_totals(collisionless, q);
+  return q;
 }
 
 SnapshotContent Simulation::snapshot_content(double time) const {

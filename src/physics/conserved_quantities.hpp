@@ -19,34 +19,63 @@ struct ConservedQuantities {
   double total_mass() const { return mass_gas + mass_dark_matter + mass_stars; }
 };
 
-namespace detail {
-inline double add_kinematics(const KinematicArrays& p, ConservedQuantities& q) {
+// One particle's share of the totals: what the sums read of it.
+struct ParticleState {
+  double mass, x, y, z, vx, vy, vz;
+  double u = 0;  // internal energy per unit mass (gas)
+};
+
+// The totals of particles 0..n-1, `particle(i)` giving particle i's ParticleState, added to
+// `q` in index order (so the result does not depend on the thread count); returns their mass.
+// A solver that predicts its particles to an output time sums them here without a copy.
+template <class Particle>
+double add_totals(std::size_t n, Particle&& particle, ConservedQuantities& q) {
   double mass = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double m = p.mass[i];
-    const double vx = p.vx[i], vy = p.vy[i], vz = p.vz[i];
-    const double x = p.x[i], y = p.y[i], z = p.z[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    const ParticleState p = particle(i);
+    const double m = p.mass;
     mass += m;
-    q.kinetic_energy += 0.5 * m * (vx * vx + vy * vy + vz * vz);
-    q.momentum[0] += m * vx;
-    q.momentum[1] += m * vy;
-    q.momentum[2] += m * vz;
-    q.angular_momentum[0] += m * (y * vz - z * vy);
-    q.angular_momentum[1] += m * (z * vx - x * vz);
-    q.angular_momentum[2] += m * (x * vy - y * vx);
+    q.kinetic_energy += 0.5 * m * (p.vx * p.vx + p.vy * p.vy + p.vz * p.vz);
+    q.momentum[0] += m * p.vx;
+    q.momentum[1] += m * p.vy;
+    q.momentum[2] += m * p.vz;
+    q.angular_momentum[0] += m * (p.y * p.vz - p.z * p.vy);
+    q.angular_momentum[1] += m * (p.z * p.vx - p.x * p.vz);
+    q.angular_momentum[2] += m * (p.x * p.vy - p.y * p.vx);
+    q.internal_energy += m * p.u;
   }
   return mass;
 }
-}  // namespace detail
 
-// Sums in particle order, so the result does not depend on the thread count.
+inline double add_totals(const KinematicArrays& p, ConservedQuantities& q) {
+  return add_totals(
+      p.size(),
+      [&](std::size_t i) {
+        return ParticleState{p.mass[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i]};
+      },
+      q);
+}
+
+inline double add_totals(const GasParticles& p, ConservedQuantities& q) {
+  return add_totals(
+      p.size(),
+      [&](std::size_t i) {
+        return ParticleState{p.mass[i], p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i],
+                             p.u[i]};
+      },
+      q);
+}
+
+// The collisionless particles' totals added to `q` (which may hold the gas's).
+inline void add_collisionless_totals(const ParticleStore& particles, ConservedQuantities& q) {
+  q.mass_dark_matter = add_totals(particles.dark_matter, q);
+  q.mass_stars = add_totals(particles.stars, q);
+}
+
 inline ConservedQuantities conserved_quantities(const ParticleStore& particles) {
   ConservedQuantities q;
-  q.mass_gas = detail::add_kinematics(particles.gas, q);
-  q.mass_dark_matter = detail::add_kinematics(particles.dark_matter, q);
-  q.mass_stars = detail::add_kinematics(particles.stars, q);
-  for (std::size_t i = 0; i < particles.gas.u.size(); ++i)
-    q.internal_energy += particles.gas.mass[i] * particles.gas.u[i];
+  q.mass_gas = add_totals(particles.gas, q);
+  add_collisionless_totals(particles, q);
   return q;
 }
 

@@ -455,7 +455,8 @@ void Simulation::write_snapshot_at(double time) {
   // Potentials and accelerations of every particle that feels gravity.
   auto add_gravity_fields = [&](SnapshotParticleType& t) {
     if (!gravity_) return;
-    for (auto& f : gravity_output_fields(gravity_fields.of(t.type))) t.fields.push_back(std::move(f));
+    for (auto& f : gravity_output_fields(gravity_fields.of(t.type)))
+      t.fields.push_back(std::move(f));
   };
   if (copy.gas.size()) {
     SnapshotParticleType t{.type = ParticleType::gas};

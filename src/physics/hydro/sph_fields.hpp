@@ -89,7 +89,8 @@ struct SphFields {
   template <class F>
   void for_each_base_array(F&& f) {
     f(vx_pred); f(vy_pred); f(vz_pred); f(u_pred); f(rho); f(drho_dh); f(omega); f(div_v);
-    f(curl_v); f(neighbours); f(P); f(c); f(balsara); f(pressure_term); f(support_squared); f(h_inv); f(div_v_previous); f(div_v_rate); f(ax); f(ay); f(az); f(du_dt); f(v_sig);
+    f(curl_v); f(neighbours); f(P); f(c); f(balsara); f(pressure_term); f(support_squared);
+    f(h_inv); f(div_v_previous); f(div_v_rate); f(ax); f(ay); f(az); f(du_dt); f(v_sig);
     f(drift_since_rebuild); f(ti_begin); f(ti_end); f(time_bin);
     f(pending_dx); f(pending_dy); f(pending_dz);
   }

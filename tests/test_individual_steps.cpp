@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "gas_comparison.hpp"
+#include "physics/conserved_quantities.hpp"
 #include "physics/hydro/sph_equations.hpp"
 #include "tasks/sph_solver.hpp"
 #include "tasks/task_kinds.hpp"
@@ -331,6 +332,43 @@ TEST(IndividualSteps, BitwiseIdenticalForOneAndTwoThreads) {
   const GasParticles one = run_hot_sphere(1, 30);
   const GasParticles two = run_hot_sphere(2, 30);
   test_support::expect_same_gas(one, two);
+}
+
+// The statistics' totals (predicted_totals) are those of predict()'s gas at any time between
+// steps, when the cells were last drifted at different times: the same sums in the same order
+// (the angular momentum to round-off: the compiler may fuse its cross products differently).
+// A moving hot sphere, so momentum and angular momentum are not zero, in cells small enough
+// that some are not drifted in a step. With each cell's dt taken from the step's time instead
+// of the cell's last drift, the angular momentum check fails (tried).
+TEST(IndividualSteps, PredictedTotalsAreThoseOfThePredictedGas) {
+  GasParticles gas = two_temperature_box(16, 900.0, 1.0, 0.1, {0.3, -0.2, 0.1});
+  const SphSolverSettings s = box_settings(true, 16);
+  auto solver = make_sph_solver(gas, s);
+  solver->initialise();
+  int checked_with_stale_cells = 0;
+  for (int step = 1; step <= 12; ++step) {
+    solver->step(step);
+    const double now = now_of(*solver, s);
+    const double t = 0.5 * (now + s.time.timeline.physical_time(solver->next_end()));
+    ParticleStore predicted;
+    solver->predict(t, predicted.gas);
+    const ConservedQuantities want = conserved_quantities(predicted);
+    const ConservedQuantities got = solver->predicted_totals(t);
+    EXPECT_EQ(got.mass_gas, want.mass_gas);
+    EXPECT_EQ(got.kinetic_energy, want.kinetic_energy);
+    EXPECT_EQ(got.internal_energy, want.internal_energy);
+    double l_scale = 0;  // sum of m |x| |v|
+    for (std::size_t i = 0; i < predicted.gas.size(); ++i)
+      l_scale += predicted.gas.mass[i] *
+                 std::hypot(predicted.gas.x[i], predicted.gas.y[i], predicted.gas.z[i]) *
+                 std::hypot(predicted.gas.vx[i], predicted.gas.vy[i], predicted.gas.vz[i]);
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_EQ(got.momentum[d], want.momentum[d]);
+      EXPECT_NEAR(got.angular_momentum[d], want.angular_momentum[d], 1e-13 * l_scale);
+    }
+    checked_with_stale_cells += solver->last_step().active < gas.size() ? 1 : 0;
+  }
+  EXPECT_GT(checked_with_stale_cells, 0);  // some cells were not drifted to the step
 }
 
 // A smooth compression and expansion wave, v_x = A sin(2 pi x), global steps: between density

@@ -252,13 +252,13 @@ class SphSolverImpl final : public HydroSolver {
   ConservedQuantities predicted_totals(double t) const override {
     ConservedQuantities q;
     const auto cells = tree_.task_cells();
-    std::size_t c = 0;  // the task cell of particle i: they hold the particles in order
+    // The task cells hold the particles in order: dt is that of the last cell starting at or
+    // before particle i.
+    std::size_t c = 0;
     double dt = 0;
     auto state = [&](std::size_t i) {
-      if (c < cells.size() && static_cast<std::int32_t>(i) == cells[c].begin) {
+      for (; c < cells.size() && cells[c].begin <= static_cast<std::int32_t>(i); ++c)
         dt = t - timeline_.physical_time(cell_state_[c].ti_drift);
-        ++c;
-      }
       const PredictedParticle p = predicted(i, t, dt);
       return ParticleState{gas_.mass[i], p.x, p.y, p.z, p.vx, p.vy, p.vz, p.u};
     };

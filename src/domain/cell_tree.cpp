@@ -332,6 +332,7 @@ void CellTree::update(std::span<const double> x, std::span<const double> y,
     CellLists& lists = lists_[c];
     lists.found.clear();
     lists.cells_read.clear();
+    lists.leaves_read.clear();
     if (tc.leaf_begin == tc.leaf_end) return;
     const TreeNode& cell = nodes_[tc.node];
     std::vector<LeafNeighbour> candidates;
@@ -412,7 +413,10 @@ void CellTree::update(std::span<const double> x, std::span<const double> y,
       target.neighbours_end = static_cast<std::int32_t>(end);
     }
     for (std::size_t j = 0; j < k; ++j)
-      if (kept[j]) lists.cells_read.push_back(leaves_[candidates[j].leaf].task_cell);
+      if (kept[j]) {
+        lists.cells_read.push_back(leaves_[candidates[j].leaf].task_cell);
+        lists.leaves_read.push_back(candidates[j].leaf);
+      }
     if (marking)
       for (std::size_t j = 0; j < k; ++j)
         if (near[j])
@@ -435,9 +439,11 @@ void CellTree::update(std::span<const double> x, std::span<const double> y,
     });
     tbb::parallel_for(std::size_t{0}, task_cells_.size(), [&](std::size_t c) {
       if (holds_changed[c]) return;
-      bool due = std::atomic_ref<std::uint8_t>(redo[c]).load(std::memory_order_relaxed) != 0;
-      for (const LeafNeighbour& nb : lists_[c].found)
-        due = due || changed[static_cast<std::size_t>(nb.leaf)];
+      const auto& read = lists_[c].leaves_read;
+      const bool due =
+          std::atomic_ref<std::uint8_t>(redo[c]).load(std::memory_order_relaxed) != 0 ||
+          std::any_of(read.begin(), read.end(),
+                      [&](std::int32_t l) { return changed[static_cast<std::size_t>(l)] != 0; });
       if (!due) return;
       redo_cell(c);
       redone.fetch_add(1, std::memory_order_relaxed);

@@ -153,6 +153,9 @@ class CellTree {
   struct CellLists {
     std::vector<LeafNeighbour> found;  // its leaves' lists, one after the other
     std::vector<std::int32_t> cells_read;
+    // The leaves in `found` (each once per shift it appears with), for refresh()'s search of
+    // the lists holding a changed leaf: 4 bytes an entry to read instead of found's 32.
+    std::vector<std::int32_t> leaves_read;
   };
   std::vector<CellLists> lists_;
   std::size_t neighbour_entries_ = 0;

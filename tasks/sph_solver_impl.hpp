@@ -28,7 +28,9 @@
 // the longer step).
 #pragma once
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <atomic>
@@ -207,13 +209,12 @@ class SphSolverImpl final : public HydroSolver {
     stats_ = StepStatistics{};
     select_cells();
     // The drift first: its tasks find whether a particle left what its leaf's neighbour list
-    // allows, or an h outgrew the leaf's planned radius; then the tree is rebuilt (from every
-    // particle drifted to now) before any neighbour loop runs.
+    // allows, or an h outgrew the leaf's planned radius; then the tree is rebuilt (drifting
+    // the other cells it needs to now) before any neighbour loop runs.
     run_step_graph(drift_phase);
     bool rebuild_due = force_rebuild_ || sleeping_cells_need_rebuild();
     for (std::int32_t c : needed_cells_) rebuild_due = rebuild_due || reports_[c].tree_limited;
     if (rebuild_due) {
-      drift_every_cell();
       rebuild();
       select_cells();
       stats_.rebuilt = true;
@@ -496,21 +497,29 @@ class SphSolverImpl final : public HydroSolver {
     }
   }
 
-  // A new tree, or the same one with fresh lists (sort_due); every particle must be drifted
-  // to now_. Between sorts positions are not wrapped into a periodic box (outputs and the
-  // gravity solver wrap their copies).
+  // A new tree, or the same one with fresh lists (sort_due). A sort drifts every particle to
+  // now_ first, a refresh only the cells whose leaves it may redo (refresh_moved_leaves): h
+  // changes only in the cells read in the step, which are drifted already. Between sorts
+  // positions are not wrapped into a periodic box (outputs and the gravity solver wrap their
+  // copies).
   void rebuild() {
     const Box& box = settings_.box;
     const std::size_t n = gas_.size();
     std::vector<double>& radius = rebuild_radius_;
     radius.resize(n);
-    double max_radius = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      radius[i] = K::gamma * gas_.h[i];
-      max_radius = std::max(max_radius, radius[i]);
-    }
+    const double max_radius = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, n), 0.0,
+        [&](const tbb::blocked_range<std::size_t>& r, double m) {
+          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            radius[i] = K::gamma * gas_.h[i];
+            m = std::max(m, radius[i]);
+          }
+          return m;
+        },
+        [](double a, double b) { return std::max(a, b); });
     const bool sort = sort_due(max_radius);
     if (sort) {
+      drift_every_cell();
       if (box.periodic)
         for (std::size_t i = 0; i < n; ++i) {
           gas_.x[i] = box.wrap(gas_.x[i], 0);
@@ -539,18 +548,27 @@ class SphSolverImpl final : public HydroSolver {
     leaf_reach_squared_.resize(nl);
     leaf_reach_bound_squared_.resize(nl);
     tbb::parallel_for(std::size_t{0}, nl, [&](std::size_t l) {
-      update_leaf_box(l);
-      update_leaf_reach(l);
+      // A kept tree's boxes and reaches are those of the leaves' last drift (which updates
+      // them), and the particles of a leaf not drifted to now are read by no task before
+      // their drift.
+      if (sort) {
+        update_leaf_box(l);
+        update_leaf_reach(l);
+      }
       const double planned = tree_.leaves()[l].radius;
       leaf_reach_bound_squared_[l] = reach_bound_squared(planned * planned);
     });
     const auto cells = tree_.task_cells();
     const std::size_t nc = cells.size();
     reports_.assign(nc, CellReport{});
-    cell_state_.assign(nc, CellState{});
+    if (sort) cell_state_.assign(nc, CellState{});
     const auto leaves = tree_.leaves();
     tbb::parallel_for(std::size_t{0}, nc, [&](std::size_t c) {
       CellState& st = cell_state_[c];
+      // A cell the refresh did not drift keeps its state: its particles and leaves are as
+      // they were at its last drift.
+      if (!sort && st.ti_drift != now_) return;
+      st = CellState{};
       st.ti_drift = now_;
       st.ti_end_min = earliest_end(c);
       st.max_speed = max_drift_speed(c);
@@ -588,22 +606,51 @@ class SphSolverImpl final : public HydroSolver {
   // 28-98 % of the task cells keep their lists (76 %; those around a refreshed leaf are
   // redone too): the lists' time falls from 0.83 to 0.45 s of the run (docs/performance.md,
   // 2026-12-21 evening).
+  //
+  // A cell not drifted to now (no task reads it in this step) is drifted first only if one of
+  // its leaves may be refreshed: if its bound on the drift since the refresh (CellState)
+  // passes the fraction of the smallest allowance, or a leaf's planned radius changed. The
+  // others stay where they were; their drift goes on counting. In the 128^3 Sedov blast that
+  // drift of the whole box before each refresh cost 2.4 s of the 115-second run
+  // (docs/performance.md, 2026-12-22 evening).
   void refresh_moved_leaves(std::span<const double> radius) {
     constexpr double unchanged_fraction = 1e-3;
     const auto leaves = tree_.leaves();
+    const auto cells = tree_.task_cells();
     leaf_changed_.resize(leaves.size());
-    tbb::parallel_for(std::size_t{0}, leaves.size(), [&](std::size_t l) {
-      const Leaf& leaf = leaves[l];
-      double drifted = 0.0, r = 0.0;
-      for (std::int32_t i = leaf.begin; i < leaf.end; ++i) {
-        drifted = std::max(drifted, fields_.drift_since_rebuild[i]);
-        r = std::max(r, radius[i]);
+    const double t = timeline_.physical_time(now_);
+    auto max_radius_of = [&](const Leaf& leaf) {
+      double r = 0.0;
+      for (std::int32_t i = leaf.begin; i < leaf.end; ++i) r = std::max(r, radius[i]);
+      return r;
+    };
+    tbb::parallel_for(std::size_t{0}, cells.size(), [&](std::size_t c) {
+      const TaskCell& cell = cells[c];
+      const CellState& st = cell_state_[c];
+      if (st.ti_drift != now_) {
+        const double dt = t - timeline_.physical_time(st.ti_drift);
+        bool may_change = st.max_drift + st.max_speed * dt + st.max_pending >
+                          unchanged_fraction * st.drift_allowed;
+        for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end && !may_change; ++l)
+          may_change = tree_.planned_radius(max_radius_of(leaves[l])) != leaves[l].radius;
+        if (!may_change) {
+          for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) leaf_changed_[l] = 0;
+          return;
+        }
+        drift(c);
       }
-      const bool changed = drifted > unchanged_fraction * leaf.drift_allowed ||
-                           tree_.planned_radius(r) != leaf.radius;
-      leaf_changed_[l] = changed ? 1 : 0;
-      if (changed)
-        for (std::int32_t i = leaf.begin; i < leaf.end; ++i) fields_.drift_since_rebuild[i] = 0.0;
+      for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
+        const Leaf& leaf = leaves[l];
+        double drifted = 0.0;
+        for (std::int32_t i = leaf.begin; i < leaf.end; ++i)
+          drifted = std::max(drifted, fields_.drift_since_rebuild[i]);
+        const bool changed = drifted > unchanged_fraction * leaf.drift_allowed ||
+                             tree_.planned_radius(max_radius_of(leaf)) != leaf.radius;
+        leaf_changed_[l] = changed ? 1 : 0;
+        if (changed)
+          for (std::int32_t i = leaf.begin; i < leaf.end; ++i)
+            fields_.drift_since_rebuild[i] = 0.0;
+      }
     });
     tree_.refresh(gas_.x, gas_.y, gas_.z, radius, leaf_changed_);
   }

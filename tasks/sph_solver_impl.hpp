@@ -611,7 +611,7 @@ class SphSolverImpl final : public HydroSolver {
   // its leaves may be refreshed: if its bound on the drift since the refresh (CellState)
   // passes the fraction of the smallest allowance, or a leaf's planned radius changed. The
   // others stay where they were; their drift goes on counting. In the 128^3 Sedov blast that
-  // drift of the whole box before each refresh cost 2.4 s of the 115-second run
+  // drift of the whole box before each refresh cost 2.4 s of the run's 110 s of steps
   // (docs/performance.md, 2026-12-22 evening).
   void refresh_moved_leaves(std::span<const double> radius) {
     constexpr double unchanged_fraction = 1e-3;

@@ -448,10 +448,16 @@ class SphSolverImpl final : public HydroSolver {
     for (std::size_t c = 0; c < cell_state_.size(); ++c) {
       const CellState& st = cell_state_[c];
       if (cell_needed_[c] || st.ti_drift == now_) continue;
-      const double dt = t - timeline_.physical_time(st.ti_drift);
-      if (st.max_drift + st.max_speed * dt + st.max_pending > st.drift_allowed) return true;
+      if (drift_bound(st, t) > st.drift_allowed) return true;
     }
     return false;
+  }
+
+  // A bound on how far a cell's particles are at time t from where their leaves were last
+  // refreshed (CellState): max_drift + max_speed (t - t_drift) + max_pending.
+  double drift_bound(const CellState& st, double t) const {
+    const double dt = t - timeline_.physical_time(st.ti_drift);
+    return st.max_drift + st.max_speed * dt + st.max_pending;
   }
 
   // The largest drift speed in a cell (after its kicks or wake-ups change velocities).
@@ -561,7 +567,7 @@ class SphSolverImpl final : public HydroSolver {
     const auto cells = tree_.task_cells();
     const std::size_t nc = cells.size();
     reports_.assign(nc, CellReport{});
-    if (sort) cell_state_.assign(nc, CellState{});
+    cell_state_.resize(nc);  // a refresh keeps the tree, and so the cells
     const auto leaves = tree_.leaves();
     tbb::parallel_for(std::size_t{0}, nc, [&](std::size_t c) {
       CellState& st = cell_state_[c];
@@ -628,9 +634,7 @@ class SphSolverImpl final : public HydroSolver {
       const TaskCell& cell = cells[c];
       const CellState& st = cell_state_[c];
       if (st.ti_drift != now_) {
-        const double dt = t - timeline_.physical_time(st.ti_drift);
-        bool may_change = st.max_drift + st.max_speed * dt + st.max_pending >
-                          unchanged_fraction * st.drift_allowed;
+        bool may_change = drift_bound(st, t) > unchanged_fraction * st.drift_allowed;
         for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end && !may_change; ++l)
           may_change = tree_.planned_radius(max_radius_of(leaves[l])) != leaves[l].radius;
         if (!may_change) {

@@ -230,6 +230,11 @@ class SphSolverImpl final : public HydroSolver {
 
   const StepStatistics& last_step() const override { return stats_; }
 
+  // The task cell holding particle i.
+  std::size_t cell_of(std::size_t i) const {
+    return static_cast<std::size_t>(tree_.leaves()[tree_.leaf_of(i)].task_cell);
+  }
+
   void predict(double t, GasParticles& gas) const override {
     gas = gas_;  // mass and id as they are
     const auto cells = tree_.task_cells();
@@ -252,14 +257,12 @@ class SphSolverImpl final : public HydroSolver {
 
   ConservedQuantities predicted_totals(double t) const override {
     ConservedQuantities q;
-    const auto cells = tree_.task_cells();
-    // The task cells hold the particles in order: dt is that of the last cell starting at or
-    // before particle i.
-    std::size_t c = 0;
-    double dt = 0;
+    // Called from several threads (add_totals): dt is that of particle i's task cell (before
+    // the first tree the particles are at time_begin, undrifted).
+    const bool no_tree = tree_.task_cells().empty();
     auto state = [&](std::size_t i) {
-      for (; c < cells.size() && cells[c].begin <= static_cast<std::int32_t>(i); ++c)
-        dt = t - timeline_.physical_time(cell_state_[c].ti_drift);
+      const double dt =
+          no_tree ? 0.0 : t - timeline_.physical_time(cell_state_[cell_of(i)].ti_drift);
       const PredictedParticle p = predicted(i, t, dt);
       return ParticleState{gas_.mass[i], p.x, p.y, p.z, p.vx, p.vy, p.vz, p.u};
     };
@@ -276,8 +279,7 @@ class SphSolverImpl final : public HydroSolver {
       const double dt =
           cells.empty()
               ? 0.0
-              : t - timeline_.physical_time(
-                        cell_state_[tree_.leaves()[tree_.leaf_of(i)].task_cell].ti_drift);
+              : t - timeline_.physical_time(cell_state_[cell_of(i)].ti_drift);
       const auto w = drift_velocity(i);
       double x = gas_.x[i] + w[0] * dt + fields_.pending_dx[i];
       double y = gas_.y[i] + w[1] * dt + fields_.pending_dy[i];
@@ -527,11 +529,11 @@ class SphSolverImpl final : public HydroSolver {
     if (sort) {
       drift_every_cell();
       if (box.periodic)
-        for (std::size_t i = 0; i < n; ++i) {
+        tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
           gas_.x[i] = box.wrap(gas_.x[i], 0);
           if (nu > 1) gas_.y[i] = box.wrap(gas_.y[i], 1);
           if (nu > 2) gas_.z[i] = box.wrap(gas_.z[i], 2);
-        }
+        });
       std::vector<std::size_t>& order = rebuild_order_;
       tree_ = CellTree::build(box, gas_.x, gas_.y, gas_.z, radius, settings_.tree, order,
                               std::move(tree_));
@@ -542,7 +544,8 @@ class SphSolverImpl final : public HydroSolver {
         for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
         for (std::uint32_t& i : changed_trajectories_) i = new_index[i];
       }
-      for (std::size_t i = 0; i < n; ++i) radius[i] = K::gamma * gas_.h[i];
+      tbb::parallel_for(std::size_t{0}, n,
+                        [&](std::size_t i) { radius[i] = K::gamma * gas_.h[i]; });
       tree_.finish(gas_.x, gas_.y, gas_.z, radius);
       entries_after_sort_ = tree_.neighbour_entries();
       std::fill(fields_.drift_since_rebuild.begin(), fields_.drift_since_rebuild.end(), 0.0);

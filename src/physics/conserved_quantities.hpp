@@ -1,8 +1,12 @@
 // Totals that a run must conserve: mass, energy, linear and angular momentum.
 #pragma once
 
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
 #include <array>
 #include <cstddef>
+#include <vector>
 
 #include "domain/particles.hpp"
 
@@ -26,23 +30,49 @@ struct ParticleState {
 };
 
 // The totals of particles 0..n-1, `particle(i)` giving particle i's ParticleState, added to
-// `q` in index order (so the result does not depend on the thread count); returns their mass.
-// A solver that predicts its particles to an output time sums them here without a copy.
+// `q`; returns their mass. The particles are summed in blocks of a fixed size, in parallel
+// (`particle` is called from several threads), and the blocks' sums added in index order, so
+// the result depends on n and the particles alone, not on the thread count. A solver that
+// predicts its particles to an output time sums them here without a copy. (Summed serially,
+// the statistics of the 64^3 Sedov blast took 1.4 % of its run on 2 threads, and would be
+// the run's largest serial part on more; docs/performance.md.)
+inline constexpr std::size_t totals_block_size = 8192;
+
 template <class Particle>
 double add_totals(std::size_t n, Particle&& particle, ConservedQuantities& q) {
+  struct Partial {
+    double mass = 0, kinetic = 0, internal = 0;
+    std::array<double, 3> momentum{0, 0, 0}, angular_momentum{0, 0, 0};
+  };
+  const std::size_t blocks = (n + totals_block_size - 1) / totals_block_size;
+  std::vector<Partial> partial(blocks);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    Partial s;
+    const std::size_t end = std::min(n, (b + 1) * totals_block_size);
+    for (std::size_t i = b * totals_block_size; i < end; ++i) {
+      const ParticleState p = particle(i);
+      const double m = p.mass;
+      s.mass += m;
+      s.kinetic += 0.5 * m * (p.vx * p.vx + p.vy * p.vy + p.vz * p.vz);
+      s.momentum[0] += m * p.vx;
+      s.momentum[1] += m * p.vy;
+      s.momentum[2] += m * p.vz;
+      s.angular_momentum[0] += m * (p.y * p.vz - p.z * p.vy);
+      s.angular_momentum[1] += m * (p.z * p.vx - p.x * p.vz);
+      s.angular_momentum[2] += m * (p.x * p.vy - p.y * p.vx);
+      s.internal += m * p.u;
+    }
+    partial[b] = s;
+  });
   double mass = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const ParticleState p = particle(i);
-    const double m = p.mass;
-    mass += m;
-    q.kinetic_energy += 0.5 * m * (p.vx * p.vx + p.vy * p.vy + p.vz * p.vz);
-    q.momentum[0] += m * p.vx;
-    q.momentum[1] += m * p.vy;
-    q.momentum[2] += m * p.vz;
-    q.angular_momentum[0] += m * (p.y * p.vz - p.z * p.vy);
-    q.angular_momentum[1] += m * (p.z * p.vx - p.x * p.vz);
-    q.angular_momentum[2] += m * (p.x * p.vy - p.y * p.vx);
-    q.internal_energy += m * p.u;
+  for (const Partial& s : partial) {
+    mass += s.mass;
+    q.kinetic_energy += s.kinetic;
+    q.internal_energy += s.internal;
+    for (int d = 0; d < 3; ++d) {
+      q.momentum[d] += s.momentum[d];
+      q.angular_momentum[d] += s.angular_momentum[d];
+    }
   }
   return mass;
 }

@@ -257,8 +257,8 @@ class SphSolverImpl final : public HydroSolver {
 
   ConservedQuantities predicted_totals(double t) const override {
     ConservedQuantities q;
-    // Called from several threads (add_totals): dt is that of particle i's task cell (before
-    // the first tree the particles are at time_begin, undrifted).
+    // The blocks of add_totals, summed in parallel: dt is that of particle i's task cell
+    // (before the first tree the particles are at time_begin, undrifted).
     const bool no_tree = tree_.task_cells().empty();
     auto state = [&](std::size_t i) {
       const double dt =
@@ -266,7 +266,11 @@ class SphSolverImpl final : public HydroSolver {
       const PredictedParticle p = predicted(i, t, dt);
       return ParticleState{gas_.mass[i], p.x, p.y, p.z, p.vx, p.vy, p.vz, p.u};
     };
-    q.mass_gas = add_totals(gas_.size(), state, q);
+    const std::size_t n = gas_.size();
+    std::vector<BlockTotals> blocks(totals_blocks(n));
+    tbb::parallel_for(std::size_t{0}, blocks.size(),
+                      [&](std::size_t b) { blocks[b] = block_totals(b, n, state); });
+    for (const BlockTotals& b : blocks) add_block(b, q, q.mass_gas);
     return q;
   }
 

@@ -1,12 +1,9 @@
 // Totals that a run must conserve: mass, energy, linear and angular momentum.
 #pragma once
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <array>
 #include <cstddef>
-#include <vector>
 
 #include "domain/particles.hpp"
 
@@ -29,51 +26,62 @@ struct ParticleState {
   double u = 0;  // internal energy per unit mass (gas)
 };
 
-// The totals of particles 0..n-1, `particle(i)` giving particle i's ParticleState, added to
-// `q`; returns their mass. The particles are summed in blocks of a fixed size, in parallel
-// (`particle` is called from several threads), and the blocks' sums added in index order, so
-// the result depends on n and the particles alone, not on the thread count. A solver that
-// predicts its particles to an output time sums them here without a copy. (Summed serially,
-// the statistics of the 64^3 Sedov blast took 1.4 % of its run on 2 threads, and would be
-// the run's largest serial part on more; docs/performance.md.)
+// The totals are summed in blocks of a fixed number of particles, and the blocks' sums added
+// in index order, so that a caller may sum the blocks in parallel and get the same totals,
+// bitwise, for any thread count (the SPH solver's statistics do: summed serially they took
+// 1.4 % of the 64^3 Sedov blast's run on 2 threads, and would be its largest serial part on
+// more; docs/performance.md).
 inline constexpr std::size_t totals_block_size = 8192;
 
+// One block's sums.
+struct BlockTotals {
+  double mass = 0, kinetic_energy = 0, internal_energy = 0;
+  std::array<double, 3> momentum{0, 0, 0}, angular_momentum{0, 0, 0};
+};
+
+inline std::size_t totals_blocks(std::size_t n) {
+  return (n + totals_block_size - 1) / totals_block_size;
+}
+
+// The sums over block b of particles 0..n-1, `particle(i)` giving particle i's ParticleState.
+template <class Particle>
+BlockTotals block_totals(std::size_t b, std::size_t n, Particle&& particle) {
+  BlockTotals s;
+  const std::size_t end = std::min(n, (b + 1) * totals_block_size);
+  for (std::size_t i = b * totals_block_size; i < end; ++i) {
+    const ParticleState p = particle(i);
+    const double m = p.mass;
+    s.mass += m;
+    s.kinetic_energy += 0.5 * m * (p.vx * p.vx + p.vy * p.vy + p.vz * p.vz);
+    s.momentum[0] += m * p.vx;
+    s.momentum[1] += m * p.vy;
+    s.momentum[2] += m * p.vz;
+    s.angular_momentum[0] += m * (p.y * p.vz - p.z * p.vy);
+    s.angular_momentum[1] += m * (p.z * p.vx - p.x * p.vz);
+    s.angular_momentum[2] += m * (p.x * p.vy - p.y * p.vx);
+    s.internal_energy += m * p.u;
+  }
+  return s;
+}
+
+// Adds one block's sums to `q` and its mass to `mass` (blocks in index order).
+inline void add_block(const BlockTotals& s, ConservedQuantities& q, double& mass) {
+  mass += s.mass;
+  q.kinetic_energy += s.kinetic_energy;
+  q.internal_energy += s.internal_energy;
+  for (int d = 0; d < 3; ++d) {
+    q.momentum[d] += s.momentum[d];
+    q.angular_momentum[d] += s.angular_momentum[d];
+  }
+}
+
+// The totals of particles 0..n-1, added to `q`; returns their mass. A solver that predicts
+// its particles to an output time sums them this way without a copy.
 template <class Particle>
 double add_totals(std::size_t n, Particle&& particle, ConservedQuantities& q) {
-  struct Partial {
-    double mass = 0, kinetic = 0, internal = 0;
-    std::array<double, 3> momentum{0, 0, 0}, angular_momentum{0, 0, 0};
-  };
-  const std::size_t blocks = (n + totals_block_size - 1) / totals_block_size;
-  std::vector<Partial> partial(blocks);
-  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
-    Partial s;
-    const std::size_t end = std::min(n, (b + 1) * totals_block_size);
-    for (std::size_t i = b * totals_block_size; i < end; ++i) {
-      const ParticleState p = particle(i);
-      const double m = p.mass;
-      s.mass += m;
-      s.kinetic += 0.5 * m * (p.vx * p.vx + p.vy * p.vy + p.vz * p.vz);
-      s.momentum[0] += m * p.vx;
-      s.momentum[1] += m * p.vy;
-      s.momentum[2] += m * p.vz;
-      s.angular_momentum[0] += m * (p.y * p.vz - p.z * p.vy);
-      s.angular_momentum[1] += m * (p.z * p.vx - p.x * p.vz);
-      s.angular_momentum[2] += m * (p.x * p.vy - p.y * p.vx);
-      s.internal += m * p.u;
-    }
-    partial[b] = s;
-  });
   double mass = 0;
-  for (const Partial& s : partial) {
-    mass += s.mass;
-    q.kinetic_energy += s.kinetic;
-    q.internal_energy += s.internal;
-    for (int d = 0; d < 3; ++d) {
-      q.momentum[d] += s.momentum[d];
-      q.angular_momentum[d] += s.angular_momentum[d];
-    }
-  }
+  for (std::size_t b = 0; b < totals_blocks(n); ++b)
+    add_block(block_totals(b, n, particle), q, mass);
   return mass;
 }
 

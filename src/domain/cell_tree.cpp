@@ -1,7 +1,9 @@
 // Building the cell hierarchy and the leaves' neighbour lists.
 #include "domain/cell_tree.hpp"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <atomic>
@@ -80,47 +82,128 @@ CellTree CellTree::build(const Box& box, std::span<const double> x, std::span<co
   t.lists_current_ = false;
   t.box_ = box;
   t.params_ = params;
-  double max_radius = 0.0;
-  for (double r : radius) max_radius = std::max(max_radius, r);
+  const double max_radius = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, radius.size()), 0.0,
+      [&](const tbb::blocked_range<std::size_t>& r, double m) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) m = std::max(m, radius[i]);
+        return m;
+      },
+      [](double a, double b) { return std::max(a, b); });
   t.grid_ = TopLevelGrid::make(box, max_radius * params.radius_margin, params.max_top_level_cells);
 
-  // Counting sort into the top-level cells.
+  // Counting sort into the top-level cells, stable (each cell's particles in index order), in
+  // chunks of particles: each chunk counts its particles per cell, and then places them
+  // after those of the cell's earlier chunks, so the order is that of a serial sort.
   const std::size_t n = x.size();
   const int ncells = t.grid_.cell_count();
+  const auto cells = static_cast<std::size_t>(ncells);
   std::vector<std::int32_t>& cell_of = t.cell_of_;
   cell_of.resize(n);
-  std::vector<std::int32_t> start(ncells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    cell_of[i] = t.grid_.cell_index(x[i], y[i], z[i]);
-    ++start[cell_of[i] + 1];
+  constexpr std::size_t chunk = 65536;
+  const std::size_t chunks = (n + chunk - 1) / chunk;
+  std::vector<std::int32_t> placed(chunks * cells, 0);  // per chunk and cell
+  tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t b) {
+    std::int32_t* count = placed.data() + b * cells;
+    for (std::size_t i = b * chunk; i < std::min(n, (b + 1) * chunk); ++i) {
+      cell_of[i] = t.grid_.cell_index(x[i], y[i], z[i]);
+      ++count[cell_of[i]];
+    }
+  });
+  std::vector<std::int32_t> start(cells + 1, 0);
+  for (std::size_t c = 0; c < cells; ++c) {  // a chunk's counts become where it starts placing
+    std::int32_t next = start[c];
+    for (std::size_t b = 0; b < chunks; ++b) {
+      const std::int32_t count = placed[b * cells + c];
+      placed[b * cells + c] = next;
+      next += count;
+    }
+    start[c + 1] = next;
   }
-  for (int c = 0; c < ncells; ++c) start[c + 1] += start[c];
-  order.assign(n, 0);
-  {
-    std::vector<std::int32_t> next(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) order[static_cast<std::size_t>(next[cell_of[i]]++)] = i;
-  }
-  t.nodes_.resize(ncells);
+  order.resize(n);
+  tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t b) {
+    std::int32_t* next = placed.data() + b * cells;
+    for (std::size_t i = b * chunk; i < std::min(n, (b + 1) * chunk); ++i)
+      order[static_cast<std::size_t>(next[cell_of[i]]++)] = i;
+  });
+  // Each top-level cell is split on its own (its particles' range of `order` is its own),
+  // into a part indexed from 0. The parts are then laid out one after the other as a serial
+  // split of the cells in grid order lays them out: the top-level cells first, then each
+  // cell's other nodes, and the leaves and task cells cell by cell. So the tree is the same
+  // for any thread count. (Serial, a sort's new tree in the 128^3 Sedov blast took 43 ms on
+  // 2 threads; so, 26 ms. docs/performance.md.)
+  std::vector<SubTree>& parts = t.subtrees_;
+  parts.resize(static_cast<std::size_t>(ncells));
+  const int dimension = box.dimension;
+  tbb::parallel_for(0, ncells, [&](int c) {
+    SubTree& part = parts[static_cast<std::size_t>(c)];
+    part.nodes.clear();
+    part.leaves.clear();
+    part.task_cells.clear();
+    TreeNode root;
+    root.begin = start[c];
+    root.end = start[c + 1];
+    root.top_level_cell = c;
+    part.nodes.push_back(root);
+    split(part, params, dimension, 0, x, y, z, order, false);
+  });
+  // Where each part's nodes (but its root), leaves and task cells start.
+  std::vector<std::int32_t> node_base(ncells), leaf_base(ncells), task_base(ncells);
+  std::int32_t nodes = ncells, leaves = 0, task_cells = 0;
   for (int c = 0; c < ncells; ++c) {
-    t.nodes_[c].begin = start[c];
-    t.nodes_[c].end = start[c + 1];
-    t.nodes_[c].top_level_cell = c;
+    const SubTree& part = parts[static_cast<std::size_t>(c)];
+    node_base[c] = nodes - 1;  // the part's node k > 0 goes to node_base + k
+    leaf_base[c] = leaves;
+    task_base[c] = task_cells;
+    nodes += static_cast<std::int32_t>(part.nodes.size()) - 1;
+    leaves += static_cast<std::int32_t>(part.leaves.size());
+    task_cells += static_cast<std::int32_t>(part.task_cells.size());
   }
-  for (int c = 0; c < ncells; ++c) t.split(c, x, y, z, order, false);
+  t.nodes_.resize(static_cast<std::size_t>(nodes));
+  t.leaves_.resize(static_cast<std::size_t>(leaves));
+  t.task_cells_.resize(static_cast<std::size_t>(task_cells));
+  tbb::parallel_for(0, ncells, [&](int c) {
+    const SubTree& part = parts[static_cast<std::size_t>(c)];
+    const std::int32_t leaf0 = leaf_base[c], task0 = task_base[c];
+    auto node_index = [&](std::int32_t k) { return k == 0 ? c : node_base[c] + k; };
+    for (std::size_t k = 0; k < part.nodes.size(); ++k) {
+      TreeNode node = part.nodes[k];
+      if (node.first_child >= 0) node.first_child = node_index(node.first_child);
+      if (node.leaf >= 0) node.leaf += leaf0;
+      node.leaf_begin += leaf0;
+      node.leaf_end += leaf0;
+      t.nodes_[static_cast<std::size_t>(node_index(static_cast<std::int32_t>(k)))] = node;
+    }
+    for (std::size_t k = 0; k < part.leaves.size(); ++k) {
+      Leaf leaf = part.leaves[k];
+      leaf.node = node_index(leaf.node);
+      leaf.task_cell += task0;
+      t.leaves_[static_cast<std::size_t>(leaf0) + k] = leaf;
+    }
+    for (std::size_t k = 0; k < part.task_cells.size(); ++k) {
+      TaskCell cell = part.task_cells[k];
+      cell.node = node_index(cell.node);
+      cell.leaf_begin += leaf0;
+      cell.leaf_end += leaf0;
+      t.task_cells_[static_cast<std::size_t>(task0) + k] = cell;
+    }
+  });
   return t;
 }
 
-void CellTree::split(std::int32_t node_index, std::span<const double> x,
+void CellTree::split(SubTree& part, const TreeParameters& params, int dim,
+                     std::int32_t node_index, std::span<const double> x,
                      std::span<const double> y, std::span<const double> z,
                      std::vector<std::size_t>& order, bool in_task_cell) {
-  const TreeNode node = nodes_[node_index];
+  std::vector<TreeNode>& nodes = part.nodes;
+  std::vector<Leaf>& leaves = part.leaves;
+  std::vector<TaskCell>& task_cells = part.task_cells;
+  const TreeNode node = nodes[node_index];
   const std::int32_t count = node.end - node.begin;
-  nodes_[node_index].leaf_begin = nodes_[node_index].leaf_end =
-      static_cast<std::int32_t>(leaves_.size());
+  nodes[node_index].leaf_begin = nodes[node_index].leaf_end =
+      static_cast<std::int32_t>(leaves.size());
   if (count == 0) return;
 
   // Children split the bounding cube of the node's particles along the evolved axes.
-  const int dim = box_.dimension;
   const int nchildren = 1 << dim;
   std::array<double, 3> lo{}, hi{};
   lo.fill(std::numeric_limits<double>::max());
@@ -142,7 +225,7 @@ void CellTree::split(std::int32_t node_index, std::span<const double> x,
     return c;
   };
   std::array<std::int32_t, 9> child_start{};
-  bool splittable = count > params_.leaf_size && node.depth < max_depth;
+  bool splittable = count > params.leaf_size && node.depth < max_depth;
   if (splittable) {
     for (std::int32_t k = node.begin; k < node.end; ++k)
       ++child_start[child_of(order[static_cast<std::size_t>(k)]) + 1];
@@ -154,16 +237,16 @@ void CellTree::split(std::int32_t node_index, std::span<const double> x,
   // A node that cannot split (coincident particles) opens a task cell of its own even above
   // task_cell_size: every leaf lies in exactly one task cell.
   const bool opens_task_cell =
-      !in_task_cell && (count <= params_.task_cell_size || !splittable);
-  const std::size_t task_cell_index = task_cells_.size();
+      !in_task_cell && (count <= params.task_cell_size || !splittable);
+  const std::size_t task_cell_index = task_cells.size();
   if (opens_task_cell) {
     TaskCell tc;
     tc.begin = node.begin;
     tc.end = node.end;
     tc.node = node_index;
     tc.top_level_cell = node.top_level_cell;
-    tc.leaf_begin = static_cast<std::int32_t>(leaves_.size());
-    task_cells_.push_back(tc);
+    tc.leaf_begin = static_cast<std::int32_t>(leaves.size());
+    task_cells.push_back(tc);
   }
 
   if (!splittable) {
@@ -171,9 +254,9 @@ void CellTree::split(std::int32_t node_index, std::span<const double> x,
     leaf.begin = node.begin;
     leaf.end = node.end;
     leaf.node = node_index;
-    leaf.task_cell = static_cast<std::int32_t>(task_cells_.size()) - 1;
-    nodes_[node_index].leaf = static_cast<std::int32_t>(leaves_.size());
-    leaves_.push_back(leaf);
+    leaf.task_cell = static_cast<std::int32_t>(task_cells.size()) - 1;
+    nodes[node_index].leaf = static_cast<std::int32_t>(leaves.size());
+    leaves.push_back(leaf);
   } else {
     for (int c = 0; c < nchildren; ++c) child_start[c + 1] += child_start[c];
     std::vector<std::size_t> segment(order.begin() + node.begin, order.begin() + node.end);
@@ -181,22 +264,22 @@ void CellTree::split(std::int32_t node_index, std::span<const double> x,
     for (int c = 0; c < nchildren; ++c) next[c] = child_start[c];
     for (std::size_t i : segment)
       order[static_cast<std::size_t>(node.begin + next[child_of(i)]++)] = i;
-    const std::int32_t first = static_cast<std::int32_t>(nodes_.size());
-    nodes_[node_index].first_child = first;
-    nodes_[node_index].child_count = static_cast<std::int8_t>(nchildren);
+    const std::int32_t first = static_cast<std::int32_t>(nodes.size());
+    nodes[node_index].first_child = first;
+    nodes[node_index].child_count = static_cast<std::int8_t>(nchildren);
     for (int c = 0; c < nchildren; ++c) {
       TreeNode child;
       child.begin = node.begin + child_start[c];
       child.end = node.begin + child_start[c + 1];
       child.depth = static_cast<std::int8_t>(node.depth + 1);
       child.top_level_cell = node.top_level_cell;
-      nodes_.push_back(child);
+      nodes.push_back(child);
     }
     for (int c = 0; c < nchildren; ++c)
-      split(first + c, x, y, z, order, in_task_cell || opens_task_cell);
+      split(part, params, dim, first + c, x, y, z, order, in_task_cell || opens_task_cell);
   }
-  nodes_[node_index].leaf_end = static_cast<std::int32_t>(leaves_.size());
-  if (opens_task_cell) task_cells_[task_cell_index].leaf_end = nodes_[node_index].leaf_end;
+  nodes[node_index].leaf_end = static_cast<std::int32_t>(leaves.size());
+  if (opens_task_cell) task_cells[task_cell_index].leaf_end = nodes[node_index].leaf_end;
 }
 
 void CellTree::finish(std::span<const double> x, std::span<const double> y,

@@ -134,8 +134,19 @@ class CellTree {
  private:
   void update(std::span<const double> x, std::span<const double> y, std::span<const double> z,
               std::span<const double> radius, std::span<const std::uint8_t> changed);
-  void split(std::int32_t node, std::span<const double> x, std::span<const double> y,
-             std::span<const double> z, std::vector<std::size_t>& order, bool in_task_cell);
+  // One top-level cell's part of the hierarchy, built on its own (in parallel with the
+  // others): its nodes (its root first), leaves and task cells, indexed within the part.
+  struct SubTree {
+    std::vector<TreeNode> nodes;
+    std::vector<Leaf> leaves;
+    std::vector<TaskCell> task_cells;
+  };
+  // Splits node `node` of `part` recursively, appending the nodes, leaves and task cells
+  // below it to the part.
+  static void split(SubTree& part, const TreeParameters& params, int dim,
+                    std::int32_t node, std::span<const double> x, std::span<const double> y,
+                    std::span<const double> z, std::vector<std::size_t>& order,
+                    bool in_task_cell);
   // The leaves below `node` (shifted) within max(radius) + drifts of `target`'s box.
   void collect_neighbours(const TreeNode& target, std::int32_t node,
                           const std::array<double, 3>& shift,
@@ -165,6 +176,7 @@ class CellTree {
   std::vector<std::uint8_t> holds_changed_scratch_;  // refresh(): cells holding a changed leaf
   double slack_scale_ = 1.0;  // bound on coordinates and shifts, for rounding slack
   std::vector<std::int32_t> cell_of_;  // build()'s top-level cell of each particle
+  std::vector<SubTree> subtrees_;      // build()'s parts, one per top-level cell
 };
 
 // Squared distance from a point to a box (0 inside). Always inlined: it is the neighbour

@@ -80,8 +80,19 @@ set_tests_properties(tools_bench_smoke PROPERTIES LABELS tools TIMEOUT 120
 add_test(NAME tools_sedov_compare_time_steps
          COMMAND ${KESTREL_PYTHON} ${PROJECT_SOURCE_DIR}/examples/SedovBlast_3D/compare_time_steps.py
                  --n 16 --threads 2 --no-variants --energy-matched
-                 --kestrel $<TARGET_FILE:kestrel> --work-dir ${kestrel_tools_dir}/sedov_compare)
+                 --kestrel $<TARGET_FILE:kestrel>
+                 --work-dir ${kestrel_tools_dir}/bench_sedov/sedov_n16)
 set_tests_properties(tools_sedov_compare_time_steps PROPERTIES LABELS tools TIMEOUT 180 PROCESSORS 2
-                     ENVIRONMENT "${kestrel_tools_env}"
+                     ENVIRONMENT "${kestrel_tools_env}" FIXTURES_SETUP tools_sedov_compare
                      PASS_REGULAR_EXPRESSION "global step with blast energy [0-9.]+: ends at"
                      FAIL_REGULAR_EXPRESSION "warning|Traceback")
+# ... and tools/bench's error-versus-cost chart from that run (where tools/bench sedov --n 16
+# would have put it): both time steppings' points, and a size without runs left out.
+add_test(NAME tools_bench_sedov_chart
+         COMMAND ${KESTREL_PYTHON} ${PROJECT_SOURCE_DIR}/tools/bench sedov --n 16,24 --chart-only
+                 --scratch ${kestrel_tools_dir}/bench_sedov)
+set_tests_properties(tools_bench_sedov_chart PROPERTIES LABELS tools TIMEOUT 60
+                     ENVIRONMENT "${kestrel_tools_env}" FIXTURES_REQUIRED tools_sedov_compare
+                     PASS_REGULAR_EXPRESSION
+                     "24\\^3 left out.*16\\^3 +individual.*16\\^3 +global.*wrote .*error_cost.png"
+                     FAIL_REGULAR_EXPRESSION "Traceback")

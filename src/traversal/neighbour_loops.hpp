@@ -180,6 +180,41 @@ class LaneSums {
     }
   }
 
+  // add() for the candidates [0, m) of the arrays with r2 < reach_squared, in their order:
+  // with AVX-512 eight at a time, compressed into the buffer in registers as in
+  // filter_within_reach (the same entries kept, so the same sum bitwise). One at a time,
+  // the copy into the buffer was half the cost of the density's sums over candidates
+  // (docs/performance.md, 2026-12-22 night).
+  template <class Pair>
+  void add_candidates(std::size_t i, const std::uint32_t* index, const double* dx,
+                      const double* dy, const double* dz, const double* r2, std::size_t m,
+                      double reach_squared, Pair& pair) {
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+    const __m512d reach = _mm512_set1_pd(reach_squared);
+    for (std::size_t k0 = 0; k0 < m; k0 += lanes) {
+      if (n_ > capacity - lanes) flush_vectors(i, pair);
+      const std::size_t count = std::min<std::size_t>(lanes, m - k0);
+      const __mmask8 valid = static_cast<__mmask8>(count == 8 ? 0xFF : (1u << count) - 1u);
+      const __m512d rr = _mm512_maskz_loadu_pd(valid, r2 + k0);
+      const __mmask8 keep = _mm512_mask_cmp_pd_mask(valid, rr, reach, _CMP_LT_OQ);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(index_ + n_),
+                          _mm256_maskz_compress_epi32(
+                              keep, _mm256_maskz_loadu_epi32(valid, index + k0)));
+      _mm512_storeu_pd(dx_ + n_,
+                       _mm512_maskz_compress_pd(keep, _mm512_maskz_loadu_pd(valid, dx + k0)));
+      _mm512_storeu_pd(dy_ + n_,
+                       _mm512_maskz_compress_pd(keep, _mm512_maskz_loadu_pd(valid, dy + k0)));
+      _mm512_storeu_pd(dz_ + n_,
+                       _mm512_maskz_compress_pd(keep, _mm512_maskz_loadu_pd(valid, dz + k0)));
+      _mm512_storeu_pd(r2_ + n_, _mm512_maskz_compress_pd(keep, rr));
+      n_ += std::popcount(static_cast<unsigned>(keep));
+    }
+#else
+    for (std::size_t k = 0; k < m; ++k)
+      add(i, index[k], dx[k], dy[k], dz[k], r2[k], r2[k] < reach_squared, pair);
+#endif
+  }
+
   template <class Pair>
   Sum total(std::size_t i, Pair& pair) {
     // Pad to whole vectors with i itself far away: such a pair adds exactly zero.
@@ -549,9 +584,9 @@ template <class Sum, class Pair>
                                                     std::size_t i, double reach_squared,
                                                     Pair&& pair) {
   LaneSums<Sum> sums;
-  for (std::size_t k = 0; k < candidates.size; ++k)
-    sums.add(i, candidates.index[k], candidates.dx[k], candidates.dy[k], candidates.dz[k],
-             candidates.r2[k], candidates.r2[k] < reach_squared, pair);
+  sums.add_candidates(i, candidates.index.data(), candidates.dx.data(), candidates.dy.data(),
+                      candidates.dz.data(), candidates.r2.data(), candidates.size, reach_squared,
+                      pair);
   return sums.total(i, pair);
 }
 

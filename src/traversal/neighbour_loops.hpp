@@ -182,9 +182,9 @@ class LaneSums {
 
   // add() for the candidates [0, m) of the arrays with r2 < reach_squared, in their order:
   // with AVX-512 eight at a time, compressed into the buffer in registers as in
-  // filter_within_reach (the same entries kept, so the same sum bitwise). One at a time,
-  // the copy into the buffer was half the cost of the density's sums over candidates
-  // (docs/performance.md, 2026-12-22 night).
+  // filter_within_reach (the same entries kept, so the same sum bitwise). With add() one at
+  // a time, density_sum's own code (mostly this copy) was 4.4 % of the one-thread 64^3 Sedov
+  // profile; it is 3.7 % with this (docs/performance.md, 2026-12-22 night).
   template <class Pair>
   void add_candidates(std::size_t i, const std::uint32_t* index, const double* dx,
                       const double* dy, const double* dz, const double* r2, std::size_t m,

@@ -166,18 +166,25 @@ class LaneSums {
   }
 
   // add() for the particles of [begin, end) within reach (filter_within_reach), a vector's
-  // worth at a time.
+  // worth at a time. The count is kept in a local between flushes (here and in
+  // add_candidates): as the member n_, every store of an index (an unsigned int, which may
+  // alias an int) forced it back to memory and in again, on the loop's critical path.
   template <class Pair>
   void add_within_reach(std::size_t i, double sx, double sy, double sz, PositionView pos,
                         std::int32_t begin, std::int32_t end, double reach_squared_i,
                         const double* reach_squared_of, const double* key, double key_below,
                         Pair& pair) {
+    std::size_t n = static_cast<std::size_t>(n_);
     for (std::int32_t j0 = begin; j0 < end; j0 += lanes) {
-      if (n_ > capacity - lanes) flush_vectors(i, pair);
-      n_ = static_cast<int>(filter_within_reach(
-          sx, sy, sz, pos, j0, std::min(j0 + lanes, end), reach_squared_i, reach_squared_of,
-          index_, dx_, dy_, dz_, r2_, static_cast<std::size_t>(n_), key, key_below));
+      if (n > capacity - lanes) {
+        n_ = static_cast<int>(n);
+        flush_vectors(i, pair);
+        n = static_cast<std::size_t>(n_);
+      }
+      n = filter_within_reach(sx, sy, sz, pos, j0, std::min(j0 + lanes, end), reach_squared_i,
+                              reach_squared_of, index_, dx_, dy_, dz_, r2_, n, key, key_below);
     }
+    n_ = static_cast<int>(n);
   }
 
   // add() for the candidates [0, m) of the arrays with r2 < reach_squared, in their order:
@@ -191,24 +198,30 @@ class LaneSums {
                       double reach_squared, Pair& pair) {
 #if defined(__AVX512F__) && defined(__AVX512VL__)
     const __m512d reach = _mm512_set1_pd(reach_squared);
+    int n = n_;
     for (std::size_t k0 = 0; k0 < m; k0 += lanes) {
-      if (n_ > capacity - lanes) flush_vectors(i, pair);
+      if (n > capacity - lanes) {
+        n_ = n;
+        flush_vectors(i, pair);
+        n = n_;
+      }
       const std::size_t count = std::min<std::size_t>(lanes, m - k0);
       const __mmask8 valid = static_cast<__mmask8>(count == 8 ? 0xFF : (1u << count) - 1u);
       const __m512d rr = _mm512_maskz_loadu_pd(valid, r2 + k0);
       const __mmask8 keep = _mm512_mask_cmp_pd_mask(valid, rr, reach, _CMP_LT_OQ);
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(index_ + n_),
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(index_ + n),
                           _mm256_maskz_compress_epi32(
                               keep, _mm256_maskz_loadu_epi32(valid, index + k0)));
-      _mm512_storeu_pd(dx_ + n_,
+      _mm512_storeu_pd(dx_ + n,
                        _mm512_maskz_compress_pd(keep, _mm512_maskz_loadu_pd(valid, dx + k0)));
-      _mm512_storeu_pd(dy_ + n_,
+      _mm512_storeu_pd(dy_ + n,
                        _mm512_maskz_compress_pd(keep, _mm512_maskz_loadu_pd(valid, dy + k0)));
-      _mm512_storeu_pd(dz_ + n_,
+      _mm512_storeu_pd(dz_ + n,
                        _mm512_maskz_compress_pd(keep, _mm512_maskz_loadu_pd(valid, dz + k0)));
-      _mm512_storeu_pd(r2_ + n_, _mm512_maskz_compress_pd(keep, rr));
-      n_ += std::popcount(static_cast<unsigned>(keep));
+      _mm512_storeu_pd(r2_ + n, _mm512_maskz_compress_pd(keep, rr));
+      n += std::popcount(static_cast<unsigned>(keep));
     }
+    n_ = n;
 #else
     for (std::size_t k = 0; k < m; ++k)
       add(i, index[k], dx[k], dy[k], dz[k], r2[k], r2[k] < reach_squared, pair);

@@ -68,6 +68,24 @@ struct LeafExtents {
 // time steps").
 inline constexpr std::size_t filter_slack = 8;
 
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+// The kept lanes of a group of eight candidates (their indices, separations and r2) appended
+// at n of the five arrays, compressed in registers and stored whole (a compressing store to
+// memory is slow on AMD Zen 4, hence filter_slack); returns the new n.
+[[gnu::always_inline]] inline std::size_t append_kept(__mmask8 keep, __m256i j, __m512d ddx,
+                                                      __m512d ddy, __m512d ddz, __m512d rr,
+                                                      std::uint32_t* index, double* dx,
+                                                      double* dy, double* dz, double* r2,
+                                                      std::size_t n) {
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(index + n), _mm256_maskz_compress_epi32(keep, j));
+  _mm512_storeu_pd(dx + n, _mm512_maskz_compress_pd(keep, ddx));
+  _mm512_storeu_pd(dy + n, _mm512_maskz_compress_pd(keep, ddy));
+  _mm512_storeu_pd(dz + n, _mm512_maskz_compress_pd(keep, ddz));
+  _mm512_storeu_pd(r2 + n, _mm512_maskz_compress_pd(keep, rr));
+  return n + static_cast<std::size_t>(std::popcount(static_cast<unsigned>(keep)));
+}
+#endif
+
 // Always inlined: left to GCC's heuristics it was called out of line from some loops.
 [[gnu::always_inline]] inline std::size_t filter_within_reach(
     double sx, double sy, double sz, PositionView pos, std::int32_t begin, std::int32_t end,
@@ -97,16 +115,8 @@ inline constexpr std::size_t filter_slack = 8;
     if (key)
       keep = _mm512_mask_cmp_pd_mask(keep, _mm512_maskz_loadu_pd(valid, key + j0),
                                      _mm512_set1_pd(key_below), _CMP_LT_OQ);
-    // Compressed in registers and stored whole (a compressing store to memory is slow on AMD
-    // Zen 4), hence filter_slack.
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(index + n),
-                        _mm256_maskz_compress_epi32(
-                            keep, _mm256_add_epi32(_mm256_set1_epi32(j0), lane)));
-    _mm512_storeu_pd(dx + n, _mm512_maskz_compress_pd(keep, ddx));
-    _mm512_storeu_pd(dy + n, _mm512_maskz_compress_pd(keep, ddy));
-    _mm512_storeu_pd(dz + n, _mm512_maskz_compress_pd(keep, ddz));
-    _mm512_storeu_pd(r2 + n, _mm512_maskz_compress_pd(keep, rr));
-    n += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(keep)));
+    n = append_kept(keep, _mm256_add_epi32(_mm256_set1_epi32(j0), lane), ddx, ddy, ddz, rr,
+                    index, dx, dy, dz, r2, n);
   }
 #else
   for (std::int32_t jj = begin; jj < end; ++jj) {
@@ -188,8 +198,8 @@ class LaneSums {
   }
 
   // add() for the candidates [0, m) of the arrays with r2 < reach_squared, in their order:
-  // with AVX-512 eight at a time, compressed into the buffer in registers as in
-  // filter_within_reach (the same entries kept, so the same sum bitwise). With add() one at
+  // with AVX-512 eight at a time, appended to the buffer as filter_within_reach appends
+  // (append_kept; the same entries kept, so the same sum bitwise). With add() one at
   // a time, density_sum's own code (mostly this copy) was 4.4 % of the one-thread 64^3 Sedov
   // profile; it is 3.7 % with this (docs/performance.md, 2026-12-22 night).
   template <class Pair>
@@ -198,30 +208,22 @@ class LaneSums {
                       double reach_squared, Pair& pair) {
 #if defined(__AVX512F__) && defined(__AVX512VL__)
     const __m512d reach = _mm512_set1_pd(reach_squared);
-    int n = n_;
+    std::size_t n = static_cast<std::size_t>(n_);
     for (std::size_t k0 = 0; k0 < m; k0 += lanes) {
       if (n > capacity - lanes) {
-        n_ = n;
+        n_ = static_cast<int>(n);
         flush_vectors(i, pair);
-        n = n_;
+        n = static_cast<std::size_t>(n_);
       }
       const std::size_t count = std::min<std::size_t>(lanes, m - k0);
       const __mmask8 valid = static_cast<__mmask8>(count == 8 ? 0xFF : (1u << count) - 1u);
       const __m512d rr = _mm512_maskz_loadu_pd(valid, r2 + k0);
       const __mmask8 keep = _mm512_mask_cmp_pd_mask(valid, rr, reach, _CMP_LT_OQ);
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(index_ + n),
-                          _mm256_maskz_compress_epi32(
-                              keep, _mm256_maskz_loadu_epi32(valid, index + k0)));
-      _mm512_storeu_pd(dx_ + n,
-                       _mm512_maskz_compress_pd(keep, _mm512_maskz_loadu_pd(valid, dx + k0)));
-      _mm512_storeu_pd(dy_ + n,
-                       _mm512_maskz_compress_pd(keep, _mm512_maskz_loadu_pd(valid, dy + k0)));
-      _mm512_storeu_pd(dz_ + n,
-                       _mm512_maskz_compress_pd(keep, _mm512_maskz_loadu_pd(valid, dz + k0)));
-      _mm512_storeu_pd(r2_ + n, _mm512_maskz_compress_pd(keep, rr));
-      n += std::popcount(static_cast<unsigned>(keep));
+      n = append_kept(keep, _mm256_maskz_loadu_epi32(valid, index + k0),
+                      _mm512_maskz_loadu_pd(valid, dx + k0), _mm512_maskz_loadu_pd(valid, dy + k0),
+                      _mm512_maskz_loadu_pd(valid, dz + k0), rr, index_, dx_, dy_, dz_, r2_, n);
     }
-    n_ = n;
+    n_ = static_cast<int>(n);
 #else
     for (std::size_t k = 0; k < m; ++k)
       add(i, index[k], dx[k], dy[k], dz[k], r2[k], r2[k] < reach_squared, pair);

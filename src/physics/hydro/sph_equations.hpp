@@ -108,10 +108,9 @@ inline double drifted_log_h_change(double div_v, double div_v_rate, double tau, 
 // density loop (measured: docs/performance.md, "Individual time steps").
 inline double newton_smoothing_length(double h, double rho, double drho_dh, double m,
                                       double eta, int dimension) {
-  // (eta/h)^nu for nu = 1, 2 or 3 by multiplication: std::pow was 1 % of the 64^3 Sedov
-  // blast's profile (docs/performance.md, 2026-12-23).
-  const double q = eta / h;
-  const double target = m * (dimension == 1 ? q : dimension == 2 ? q * q : q * q * q);
+  // (eta/h)^nu by multiplication: std::pow was 1 % of the 64^3 Sedov blast's profile
+  // (docs/performance.md, 2026-12-23).
+  const double target = m * kernel_math::ipow(eta / h, dimension);
   const double G = std::log(rho / target);
   const double dG = h * drho_dh / rho + dimension;  // dG / d ln h
   // dG <= 0: rho falls faster than h^-nu (an isolated particle); step by 2 towards the root.

@@ -25,7 +25,8 @@ constexpr double ipow(double x) {
   }
 }
 
-// x^n for a run-time n >= 0 (compile-time use only: moments, normalisations).
+// x^n for a run-time n >= 0, by n multiplications: for small n (moments, normalisations, and
+// the dimension in the ghost's step on h).
 constexpr double ipow(double x, int n) {
   double result = 1.0;
   for (int i = 0; i < n; ++i) result *= x;

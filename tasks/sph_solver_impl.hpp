@@ -672,9 +672,12 @@ class SphSolverImpl final : public HydroSolver {
   // Keeping it saves the sort and the reordering of every particle array (40 % of a rebuild
   // at 64^3); its leaves loosen as particles move apart, which lengthens the lists and the
   // neighbour loops' searches. So it sorts once the lists (of the last rebuild) have grown by
-  // 10 % since the last sort (64^3 Sedov: 12 sorts in 82 rebuilds, 1.2 s less in 17-18 s;
-  // growths of 20 % and 30 % were 0.3-0.5 s slower, docs/performance.md), or when the grid a
-  // sort would choose for the current radii differs.
+  // 10 % since the last sort (the 64^3 Sedov blast, when this came in: 1.2 s less in 17-18 s;
+  // growths of 20 % and 30 % were 0.3-0.5 s slower, docs/performance.md), or when the current
+  // radii want a coarser top-level grid than the tree's. A finer grid is not worth a sort of
+  // its own: the largest radius moves up and down, and in that blast 6 of 15 sorts were the
+  // grid going one cell finer and, a few rebuilds later, back; now it sorts 8 times
+  // (docs/performance.md, 2026-12-24). The next sort for the lists' growth takes the finer grid.
   bool sort_due(double max_radius) const {
     if (tree_.task_cells().empty()) return true;
     constexpr double list_growth = 1.1;
@@ -684,7 +687,9 @@ class SphSolverImpl final : public HydroSolver {
     const TopLevelGrid grid = TopLevelGrid::make(settings_.box,
                                                  max_radius * settings_.tree.radius_margin,
                                                  settings_.tree.max_top_level_cells);
-    return grid.cells_per_dim() != tree_.grid().cells_per_dim();
+    for (int d = 0; d < 3; ++d)
+      if (grid.cells_per_dim()[d] < tree_.grid().cells_per_dim()[d]) return true;
+    return false;
   }
 
   IntegerTime earliest_end(std::size_t c) const {

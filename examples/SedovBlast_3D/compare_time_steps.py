@@ -22,7 +22,11 @@ wall time (kestrel's own, from start-up to exit), L1(rho), shock-radius error, p
 the total-energy change. With several thread counts it also gives the parallel efficiency.
 Against the global step it gives the ratios of the particle updates, of the wall time, of the
 interactions (timesteps.txt's `interactions`: density and force pairs inside a support) and of
-the steps' wall time alone (its `wall_ms`: no start-up, snapshots or statistics).
+the steps' wall time alone (its `wall_ms`: no start-up, snapshots or statistics). The steps'
+time per update splits the gap between the update ratio and the step-time gain: the individual
+run's steps with every particle active (the global step's mix of particles) against the
+global step's give the individual steps' own work, and its other steps the cost of the mix of
+particles active in them (the blast's are dearer).
 
 Writes, in the work folder (default examples/SedovBlast_3D/compare_n<N>/):
   compare_time_steps.json   everything above, one object per run
@@ -88,7 +92,13 @@ def run(name, folder, ic, threads, kestrel, overrides):
     norms = json.loads(analysis.stdout.strip().splitlines()[-1])
     n = norms["n_particles"]
     updates = int(steps["updates"].sum())
+    # The steps in which every particle is active (all of the global step's): their cost per
+    # update compares the two time steppings at the same mix of particles.
+    full = steps["updates"] == n
     return {"run": name, "threads": threads, "steps": int(steps["step"].size),
+            "full_steps": int(full.sum()),
+            "full_step_updates": int(steps["updates"][full].sum()),
+            "full_step_wall_s": float(steps["wall_ms"][full].sum()) / 1e3,
             "particle_updates": updates,
             "updates_fraction_of_N_steps": updates / (n * max(steps["step"].size, 1)),
             "tree_rebuilds": rebuilds, "wall_s": kestrel_wall,
@@ -206,10 +216,29 @@ def main():
               f"{ratio_wall:.2f} x the wall time ({ind['threads']} threads); "
               f"{ratio_interactions:.2f} x the interactions, {ratio_steps:.2f} x the steps' "
               f"wall time ({glob[0]['step_wall_s']:.1f} s against {ind['step_wall_s']:.1f} s)")
+        # The steps' cost per update, and what makes the step-time gain smaller than the
+        # update ratio: the individual run's own work, seen in its steps with every particle
+        # active (the global step's mix of particles), and the mix of particles active in its
+        # other steps (docs/performance.md, 2026-12-24 late evening).
+        per_update = {r["run"]: 1e6 * r["step_wall_s"] / r["particle_updates"]
+                      for r in (glob[0], ind)}
+        cost = {"global_us": per_update["global"], "individual_us": per_update["individual"]}
+        if ind["full_step_updates"] > 0:
+            cost["individual_all_active_us"] = (1e6 * ind["full_step_wall_s"]
+                                                / ind["full_step_updates"])
+            own = cost["individual_all_active_us"] / cost["global_us"]
+            mix = cost["individual_us"] / cost["individual_all_active_us"]
+            print(f"steps' time per update: global {cost['global_us']:.3f} us, individual "
+                  f"{cost['individual_us']:.3f} us ({cost['individual_us'] / cost['global_us']:.2f}"
+                  f" x); in the individual run's {ind['full_steps']} steps with every particle "
+                  f"active {cost['individual_all_active_us']:.3f} us ({own:.2f} x the global "
+                  f"step's: its own work), and {mix:.2f} x that over all its steps (the mix of "
+                  f"particles active)")
         for r in runs:
             r["global_over_individual"] = {"updates": ratio_updates, "wall": ratio_wall,
                                            "interactions": ratio_interactions,
                                            "step_wall": ratio_steps}
+            r["step_cost_per_update"] = cost
         for r in runs:
             if r["run"] in VARIANTS:
                 r["global_over_this"] = {

@@ -26,7 +26,7 @@ the steps' wall time alone (its `wall_ms`: no start-up, snapshots or statistics)
 time per update splits the gap between the update ratio and the step-time gain: the individual
 run's steps with every particle active (the global step's mix of particles) against the
 global step's give the individual steps' own work, and its other steps the cost of the mix of
-particles active in them (the blast's are dearer).
+particles active in them (the blast's are dearer) and of the sparse steps themselves.
 
 Writes, in the work folder (default examples/SedovBlast_3D/compare_n<N>/):
   compare_time_steps.json   everything above, one object per run
@@ -233,7 +233,7 @@ def main():
                   f" x); in the individual run's {ind['full_steps']} steps with every particle "
                   f"active {cost['individual_all_active_us']:.3f} us ({own:.2f} x the global "
                   f"step's: its own work), and {mix:.2f} x that over all its steps (the mix of "
-                  f"particles active)")
+                  f"particles active, and the sparse steps)")
         for r in runs:
             r["global_over_individual"] = {"updates": ratio_updates, "wall": ratio_wall,
                                            "interactions": ratio_interactions,

@@ -220,9 +220,8 @@ def main():
         # update ratio: the individual run's own work, seen in its steps with every particle
         # active (the global step's mix of particles), and the mix of particles active in its
         # other steps (docs/performance.md, 2026-12-24 late evening).
-        per_update = {r["run"]: 1e6 * r["step_wall_s"] / r["particle_updates"]
-                      for r in (glob[0], ind)}
-        cost = {"global_us": per_update["global"], "individual_us": per_update["individual"]}
+        cost = {"global_us": 1e6 * glob[0]["step_wall_s"] / glob[0]["particle_updates"],
+                "individual_us": 1e6 * ind["step_wall_s"] / ind["particle_updates"]}
         if ind["full_step_updates"] > 0:
             cost["individual_all_active_us"] = (1e6 * ind["full_step_wall_s"]
                                                 / ind["full_step_updates"])

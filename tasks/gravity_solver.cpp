@@ -146,6 +146,7 @@ class GravitySolverImpl final : public GravitySolver {
   IntegerTime next_end() const override { return next_end_; }
   const StepStatistics& last_step() const override { return last_; }
   std::int64_t rebuild_count() const override { return rebuilds_; }
+  const TaskTimes& own_graph_times() const override { return own_graph_times_; }
 
   void step(std::int64_t step) override { step_to(step, next_end_, nullptr); }
 
@@ -592,6 +593,7 @@ class GravitySolverImpl final : public GravitySolver {
     add_step_tasks(graph);
     graph.finalize();
     graph.run(~0u);
+    own_graph_times_.add(graph.times());
   }
 
   GravitySolverSettings settings_;
@@ -602,6 +604,7 @@ class GravitySolverImpl final : public GravitySolver {
   std::unique_ptr<GravityForces> forces_;
   IntegerTime ti_now_ = 0, next_end_ = 0;
   std::int64_t rebuilds_ = 0, step_ = 0;
+  TaskTimes own_graph_times_;
   bool have_norms_ = false;
   StepStatistics last_;
   // Between begin_step and finish_step: an error message per task node (the first of its

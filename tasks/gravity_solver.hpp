@@ -96,6 +96,9 @@ class GravitySolver {
   virtual void finish_step() = 0;
   virtual const StepStatistics& last_step() const = 0;
   virtual std::int64_t rebuild_count() const = 0;
+  // The time of the tasks of the graphs this solver ran on its own (its steps without the SPH
+  // solver's; tasks it adds to the SPH step's graph are in that solver's times).
+  virtual const TaskTimes& own_graph_times() const = 0;
   // The state at physical time t: positions drifted and velocities predicted to t, written
   // into `out` (which has the store's layout); with `fields`, the potentials and accelerations
   // of every particle at t (a full force evaluation on the predicted positions). With

@@ -102,6 +102,10 @@ class HydroSolver {
   virtual const SphFields& fields() const = 0;
   virtual const CellTree& tree() const = 0;
   virtual std::int64_t rebuild_count() const = 0;
+  // The time of the tasks of its step graphs (the co-scheduled gravity tasks included) and of
+  // its initialisation, by kind; and the wall time of its rebuilds (outside the graphs).
+  virtual const TaskTimes& task_times() const = 0;
+  virtual double rebuild_seconds() const = 0;
 
   // Records the next step's task graph and per-task timings into files <prefix>.dot and
   // <prefix>_timings.txt.

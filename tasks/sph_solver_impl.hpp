@@ -35,6 +35,7 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -325,6 +326,8 @@ class SphSolverImpl final : public HydroSolver {
   const SphFields& fields() const override { return fields_; }
   const CellTree& tree() const override { return tree_; }
   std::int64_t rebuild_count() const override { return rebuilds_; }
+  const TaskTimes& task_times() const override { return graph_.times(); }
+  double rebuild_seconds() const override { return rebuild_seconds_; }
   void dump_next_step(const std::filesystem::path& prefix) override { dump_prefix_ = prefix; }
   std::string kernel_name() const override { return K::name; }
   double kernel_gamma() const override { return K::gamma; }
@@ -515,6 +518,7 @@ class SphSolverImpl final : public HydroSolver {
   // positions are not wrapped into a periodic box (outputs and the gravity solver wrap their
   // copies).
   void rebuild() {
+    const auto start = std::chrono::steady_clock::now();
     const Box& box = settings_.box;
     const std::size_t n = gas_.size();
     std::vector<double>& radius = rebuild_radius_;
@@ -605,6 +609,8 @@ class SphSolverImpl final : public HydroSolver {
     needed_cells_.clear();
     ids_.assign(nc, CellTasks{});
     ++rebuilds_;
+    rebuild_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+                            .count();
   }
 
   // A rebuild that keeps the tree refreshes only the leaves whose particles drifted more than
@@ -1759,6 +1765,7 @@ class SphSolverImpl final : public HydroSolver {
   int local_rank_ = 0;  // every cell is local until the MPI layer partitions them
   bool force_rebuild_ = false;
   std::int64_t rebuilds_ = 0;
+  double rebuild_seconds_ = 0.0;  // wall time in rebuild()
   std::size_t entries_after_sort_ = 0;  // the neighbour-list entries of the last sort's tree
   StepStatistics stats_;
   std::optional<std::filesystem::path> dump_prefix_;

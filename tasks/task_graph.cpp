@@ -14,9 +14,10 @@
 namespace kestrel {
 
 namespace {
-double now_seconds() {
-  static const auto origin = std::chrono::steady_clock::now();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - origin).count();
+// Seconds since the first call (the task dump's times).
+double seconds_since_origin(std::chrono::steady_clock::time_point t) {
+  static const auto origin = t;
+  return std::chrono::duration<double>(t - origin).count();
 }
 }  // namespace
 
@@ -67,6 +68,9 @@ void TaskGraph::run(std::uint32_t active_kinds, std::span<const std::uint8_t> ac
   for (std::size_t t = 0; t < n; ++t)
     remaining[t].store(predecessor_count_[t], std::memory_order_relaxed);
   if (timings) timings->assign(n, TaskTiming{});
+  // Each thread adds its tasks' times to a slot of its own (no atomics), merged after the run.
+  thread_times_.assign(static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),
+                       TaskTimes{});
 
   tbb::task_group group;
   auto is_active = [&](TaskId t) {
@@ -85,21 +89,26 @@ void TaskGraph::run(std::uint32_t active_kinds, std::span<const std::uint8_t> ac
       return;
     }
     group.run([&, t] {
-      if (timings) {
-        TaskTiming& timing = (*timings)[t];
-        timing.thread = tbb::this_task_arena::current_thread_index();
-        timing.start = now_seconds();
+      if (!timed_ && !timings) {
         body_[t]();
-        timing.end = now_seconds();
-      } else {
-        body_[t]();
+        complete(t);
+        return;
       }
+      const auto start = std::chrono::steady_clock::now();
+      body_[t]();
+      const auto end = std::chrono::steady_clock::now();
+      const int thread = tbb::this_task_arena::current_thread_index();
+      thread_times_[static_cast<std::size_t>(thread)].add(
+          kind_[t], std::chrono::duration<double>(end - start).count());
+      if (timings)
+        (*timings)[t] = TaskTiming{thread, seconds_since_origin(start), seconds_since_origin(end)};
       complete(t);
     });
   };
   for (std::size_t t = 0; t < n; ++t)
     if (predecessor_count_[t] == 0) launch(static_cast<TaskId>(t));
   group.wait();
+  for (const TaskTimes& per_thread : thread_times_) times_.add(per_thread);
 }
 
 void TaskGraph::write_dot(const std::filesystem::path& file) const {

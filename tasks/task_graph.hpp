@@ -3,6 +3,7 @@
 // active in a run (and join points without a body) pass their completion straight on, without a thread hop or a timer.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
@@ -11,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "tasks/task_kinds.hpp"
+
 namespace kestrel {
 
 using TaskId = std::int32_t;
@@ -18,6 +21,36 @@ using TaskId = std::int32_t;
 struct TaskTiming {
   int thread = -1;
   double start = 0, end = 0;  // seconds since the start of the run
+};
+
+// The time the tasks of one or more graph runs took, by kind: the tasks run and their
+// thread-seconds (each task's own time, from the start of its body to its end, summed over
+// the threads). The run's task_times.txt (src/app/simulation.cpp).
+class alignas(64) TaskTimes {  // aligned: one thread's sums apart from another's (TaskGraph::run)
+ public:
+  void add(int kind, double seconds, std::uint64_t tasks = 1) {
+    seconds_[static_cast<std::size_t>(kind)] += seconds;
+    tasks_[static_cast<std::size_t>(kind)] += tasks;
+  }
+  void add(const TaskTimes& other) {
+    for (std::size_t k = 0; k < task_kinds::count; ++k)
+      add(static_cast<int>(k), other.seconds_[k], other.tasks_[k]);
+  }
+  // What was added after `earlier`, a copy taken from these times.
+  TaskTimes since(const TaskTimes& earlier) const {
+    TaskTimes d = *this;
+    for (std::size_t k = 0; k < task_kinds::count; ++k) {
+      d.seconds_[k] -= earlier.seconds_[k];
+      d.tasks_[k] -= earlier.tasks_[k];
+    }
+    return d;
+  }
+  double seconds(int kind) const { return seconds_[static_cast<std::size_t>(kind)]; }
+  std::uint64_t tasks(int kind) const { return tasks_[static_cast<std::size_t>(kind)]; }
+
+ private:
+  std::array<double, task_kinds::count> seconds_{};
+  std::array<std::uint64_t, task_kinds::count> tasks_{};
 };
 
 class TaskGraph {
@@ -41,8 +74,9 @@ class TaskGraph {
   }
 
   // Runs every task whose kind is enabled in `active_kinds` (bit k for kind k) and whose
-  // `active_cell` (if given) is set; the others complete at once. With `timings`, records each
-  // executed task's thread and times.
+  // `active_cell` (if given) is set; the others complete at once. Adds each executed task's
+  // time to times() (two clock reads a task) unless set_timed(false); with `timings`, also
+  // records each executed task's thread and times.
   void run(std::uint32_t active_kinds, std::span<const std::uint8_t> active_cell = {},
            std::vector<TaskTiming>* timings = nullptr);
 
@@ -50,6 +84,12 @@ class TaskGraph {
   void write_dot(const std::filesystem::path& file) const;
   void write_timings(const std::filesystem::path& file,
                      const std::vector<TaskTiming>& timings) const;
+
+  // The time of the tasks of every run so far (clear() keeps it).
+  const TaskTimes& times() const { return times_; }
+  // Whether run() times each task for times() (the default; about 50-100 ns a task on this
+  // machine's 2 cores, tools/benchmarks/task_graph_benchmark).
+  void set_timed(bool timed) { timed_ = timed; }
 
  private:
   std::vector<int> kind_;
@@ -59,6 +99,9 @@ class TaskGraph {
   std::vector<std::int32_t> first_successor_;
   std::vector<TaskId> successors_;
   std::vector<std::int32_t> predecessor_count_;
+  TaskTimes times_;
+  bool timed_ = true;
+  std::vector<TaskTimes> thread_times_;  // run's per-thread sums, added to times_ at its end
 };
 
 }  // namespace kestrel

@@ -82,7 +82,7 @@ kestrel_cli_test(run_free_streaming --copy ${kestrel_cli_params}/good.yml
   --file statistics.txt [=[^# \(10\) p_x \x5bU_M U_L U_t\^-1\x5d$]=]
   --file statistics.txt [=[^#\s+Step\s+Time\s+M_gas]=]
   --exists freebox_0000.hdf5 --exists freebox_0001.hdf5 --exists freebox_0002.hdf5
-  --absent freebox_0003.hdf5 --absent *.tmp --absent box_*.hdf5
+  --absent freebox_0003.hdf5 --absent *.tmp --absent box_*.hdf5 --absent task_times.txt
   -- ${kestrel_cli_exe} --threads 2 -P Snapshots:basename:freebox good.yml)
 
 # SPH on 1000 particles, 16 steps; -P overrides of a number and of a default.
@@ -98,7 +98,10 @@ kestrel_cli_test(run_sph --copy ${kestrel_cli_params}/good_sph.yml
   --file used_parameters.yml [=[^  h_tolerance: 1e-04  # default$]=]
   --file timesteps.txt [=[\A#\s+step\s+time\s+dt]=]
   --file statistics.txt [=[^# \(9\) E_tot \x5bU_M U_L\^2 U_t\^-2\x5d$]=]
-  --exists sph_0000.hdf5 --exists sph_0001.hdf5 --absent *.tmp
+  --exists sph_0000.hdf5 --exists sph_0001.hdf5 --absent *.tmp --absent *.partial
+  --stdout [=[^Steps' thread time: .*compute_force \d+\.\d %.* \(task_times\.txt\)\.$]=]
+  --file task_times.txt [=[^#\s+kind\s+tasks\s+seconds\s+share$]=]
+  --python-check ${kestrel_cli_dir}/check_task_times.py
   -- ${kestrel_cli_exe} --threads 2 -P SPH:resolution_eta:1.3 -P SPH:viscosity_alpha:0.8
      good_sph.yml)
 
@@ -230,6 +233,8 @@ kestrel_cli_test(run_gravity --copy ${kestrel_cli_params}/good_gravity.yml
   --file used_parameters.yml [=[^  multipole_order: 4  # default$]=]
   --file used_parameters.yml [=[^  gravity_leaf_size: 32  # default$]=]
   --file statistics.txt [=[^#\s+Step\s+Time\s+M_gas]=]
+  --file task_times.txt [=[^\s+gravity_long_range\s+[1-9]\d*\s+\d+\.\d+\s+\d\.\d+$]=]
+  --not-file task_times.txt [=[^\s+(compute_force|rebuilds)\s]=]
   --exists gravity_0000.hdf5 --exists gravity_0001.hdf5
   -- ${kestrel_cli_exe} --threads 2 good_gravity.yml)
 kestrel_cli_test(run_gravity_direct --copy ${kestrel_cli_params}/good_gravity.yml
@@ -257,6 +262,8 @@ kestrel_cli_test(run_sph_gravity --copy ${kestrel_cli_params}/good_sph.yml
   --copy ${kestrel_cli_fixtures}/good_sph.hdf5
   --stdout [=[^  physics: hydro sph \(SPHENIX, Cubic spline \(M4\)\), self-gravity on]=]
   --stdout [=[^Run finished: 16 steps, 16000 particle updates .* 2 snapshots, \d+ tree rebuilds, \d+ gravity tree rebuilds]=]
+  --file task_times.txt [=[^\s+gravity_\w+\s+[1-9]\d*\s]=]
+  --file task_times.txt [=[^\s+compute_force\s+[1-9]\d*\s]=]
   --exists sph_0001.hdf5
   -- ${kestrel_cli_exe} --threads 2 -P Physics:self_gravity:1 -P InitialConditions:periodic:0
      -P PhysicalConstants:G:1 -P Gravity:eta:0.025 -P Gravity:max_physical_baryon_softening:0.05

@@ -5,12 +5,17 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include <algorithm>
 #include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <numeric>
+#include <optional>
+#include <utility>
 
 #include "app/run_banner.hpp"
 #include "core/error.hpp"
@@ -46,6 +51,67 @@ std::string percent(double part, double whole) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * part / std::max(whole, 1.0));
   return buf;
+}
+
+// task_times.txt: the steps' task time by kind (thread-seconds), the SPH tree rebuilds' (with
+// SPH: their wall time x threads, every thread taking part) and the rest of the steps' thread
+// time (threads waiting on dependencies, and the serial work between the graphs), each with
+// its share of the steps' wall time x threads. Written whole to a temporary file, then
+// renamed. Returns the line printed at the end of the run: the parts of at least 1 %, largest
+// first.
+std::string write_task_times(const std::filesystem::path& file, const TaskTimes& times,
+                             std::optional<std::pair<std::int64_t, double>> rebuilds,
+                             double steps_wall, int threads, std::int64_t steps) {
+  struct Part {
+    std::string name;
+    std::uint64_t tasks;
+    double seconds;
+  };
+  std::vector<Part> parts;
+  double busy = 0.0;
+  for (std::size_t k = 0; k < task_kinds::count; ++k) {
+    const int kind = static_cast<int>(k);
+    if (times.tasks(kind) == 0) continue;
+    parts.push_back({std::string(task_kinds::name(kind)), times.tasks(kind), times.seconds(kind)});
+    busy += times.seconds(kind);
+  }
+  const double total = steps_wall * threads;
+  if (rebuilds) {
+    parts.push_back({"rebuilds", static_cast<std::uint64_t>(rebuilds->first),
+                     rebuilds->second * threads});
+    busy += rebuilds->second * threads;
+  }
+  parts.push_back({"other", 0, std::max(total - busy, 0.0)});
+  const std::filesystem::path partial = file.string() + ".partial";
+  {
+    std::ofstream out(partial);
+    out << "# Kestrel task times over " << steps << " steps on " << threads
+        << " thread(s): the steps' wall time " << steps_wall << " s x " << threads
+        << " threads = " << total << " thread-seconds\n"
+        << "# seconds: the tasks' own time summed over the threads; rebuilds (SPH tree): their "
+           "wall time x threads; other: the rest (waiting on dependencies, serial work between "
+           "graphs)\n"
+        << "#                   kind        tasks      seconds   share\n";
+    char buf[160];
+    for (const Part& p : parts) {
+      std::snprintf(buf, sizeof buf, "%24s %12llu %12.6f %7.4f\n", p.name.c_str(),
+                    static_cast<unsigned long long>(p.tasks), p.seconds,
+                    total > 0 ? p.seconds / total : 0.0);
+      out << buf;
+    }
+    if (!out) throw std::runtime_error(partial.string() + ": cannot write the task times");
+  }
+  std::filesystem::rename(partial, file);
+  std::sort(parts.begin(), parts.end(),
+            [](const Part& a, const Part& b) { return a.seconds > b.seconds; });
+  std::string line;
+  for (const Part& p : parts) {
+    if (total <= 0 || p.seconds < 0.01 * total) continue;
+    char share[32];
+    std::snprintf(share, sizeof share, " %.1f %%", 100.0 * p.seconds / total);
+    line += (line.empty() ? "" : ", ") + p.name + share;
+  }
+  return line;
 }
 
 // Snapshot fields of gravity (SWIFT's names): the specific potential (self-gravity and external)
@@ -581,6 +647,12 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
   }
   std::cout << StepLog::header() << "\n";
   outputs_before(time_, true);
+  // The task times of the steps only: those of the initialisation left out.
+  const TaskTimes hydro_times_at_start = hydro_ ? hydro_->task_times() : TaskTimes{};
+  const TaskTimes gravity_times_at_start = gravity_ ? gravity_->own_graph_times() : TaskTimes{};
+  const double rebuild_seconds_at_start = hydro_ ? hydro_->rebuild_seconds() : 0.0;
+  const std::int64_t rebuilds_at_start = hydro_ ? hydro_->rebuild_count() : 0;
+  double steps_wall = 0.0;
 
   const Timeline timeline(t_begin, t_end);
   IntegerTime ti = 0;
@@ -653,6 +725,7 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
     summary.particle_updates += r.updates;
     r.time = time_;
     r.wall_ms = 1e3 * seconds_since(step_start);
+    steps_wall += 1e-3 * r.wall_ms;
     step_log.write(r);
     std::cout << StepLog::format(r) << "\n";
     outputs_before(time_, true);
@@ -675,6 +748,18 @@ RunSummary Simulation::run(std::optional<long> task_dump_step) {
   if (hydro_) std::cout << ", " << hydro_->rebuild_count() << " tree rebuilds";
   if (gravity_) std::cout << ", " << gravity_->rebuild_count() << " gravity tree rebuilds";
   std::cout << ", " << format_duration(summary.wall_seconds) << " wall time.\n";
+  if (!hydro_ && !gravity_) return summary;  // no tasks: no task times
+  TaskTimes times;
+  if (hydro_) times.add(hydro_->task_times().since(hydro_times_at_start));
+  if (gravity_) times.add(gravity_->own_graph_times().since(gravity_times_at_start));
+  std::optional<std::pair<std::int64_t, double>> rebuilds;
+  if (hydro_)
+    rebuilds = {hydro_->rebuild_count() - rebuilds_at_start,
+                hydro_->rebuild_seconds() - rebuild_seconds_at_start};
+  const std::string shares =
+      write_task_times("task_times.txt", times, rebuilds, steps_wall, threads_, summary.steps);
+  if (!shares.empty())
+    std::cout << "Steps' thread time: " << shares << " (task_times.txt).\n";
   return summary;
 }
 

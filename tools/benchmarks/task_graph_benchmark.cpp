@@ -2,7 +2,9 @@
 // dependency counters) against the same graph as tbb::flow continue_nodes. The graph has the
 // shape of an SPH step: per cell a chain of 7 tasks, with density depending on the drifts of
 // 27 neighbour cells and force on their ghosts. Task bodies are empty, so the time is the
-// scheduling overhead only. Recorded in docs/design.md and docs/performance.md.
+// scheduling overhead only: with the per-task timing the solvers run with (kestrel_task_graph)
+// and without it (kestrel_task_graph_untimed, the executor alone). Recorded in docs/design.md
+// and docs/performance.md.
 #include <benchmark/benchmark.h>
 #include <tbb/flow_graph.h>
 
@@ -42,9 +44,10 @@ void wire(int n, AddEdge&& edge) {
   }
 }
 
-void kestrel_task_graph(benchmark::State& state) {
+void run_kestrel_task_graph(benchmark::State& state, bool timed) {
   const int n = static_cast<int>(state.range(0));
   kestrel::TaskGraph graph;
+  graph.set_timed(timed);
   for (int c = 0; c < n * n * n; ++c)
     for (int k = 0; k < kinds; ++k) graph.add(k, c, [] { benchmark::ClobberMemory(); });
   wire(n, [&](int a, int b) { graph.add_dependency(a, b); });
@@ -55,6 +58,11 @@ void kestrel_task_graph(benchmark::State& state) {
       static_cast<double>(graph.size()), benchmark::Counter::kIsIterationInvariantRate |
                                              benchmark::Counter::kInvert);
 }
+
+// As the solvers run it: each task timed for task_times.txt.
+void kestrel_task_graph(benchmark::State& state) { run_kestrel_task_graph(state, true); }
+// The executor alone, as tbb_flow_graph below.
+void kestrel_task_graph_untimed(benchmark::State& state) { run_kestrel_task_graph(state, false); }
 
 void tbb_flow_graph(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
@@ -85,5 +93,7 @@ void tbb_flow_graph(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(kestrel_task_graph)->Arg(4)->Arg(8)->Arg(12)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(kestrel_task_graph_untimed)->Arg(4)->Arg(8)->Arg(12)->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 BENCHMARK(tbb_flow_graph)->Arg(4)->Arg(8)->Arg(12)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK_MAIN();

@@ -9,6 +9,9 @@ limiters (at the largest thread count; --no-variants skips them):
           (the default wakes it at more than 2 times);
   ratio2  TimeIntegration:time_step_limiter_ratio: 2, the strictest: neighbours' steps within a
           factor 2 instead of 4,
+once with individual steps and TimeIntegration:neighbour_consistent_kick: false (the plain
+KDK kick, "plainkick", at the largest thread count; --no-plain-kick skips it): what the
+neighbour-consistent kick costs in time and saves in energy,
 and once with TimeIntegration:global_time_step: true (at the largest thread count; --no-global
 skips it), and with --energy-matched once more with the global step on ICs whose blast energy
 is raised (or lowered) so that the run ends with the total energy the individual-step run ends
@@ -23,10 +26,17 @@ the total-energy change. With several thread counts it also gives the parallel e
 Against the global step it gives the ratios of the particle updates, of the wall time, of the
 interactions (timesteps.txt's `interactions`: density and force pairs inside a support) and of
 the steps' wall time alone (its `wall_ms`: no start-up, snapshots or statistics). The steps'
-time per update splits the gap between the update ratio and the step-time gain: the individual
-run's steps with every particle active (the global step's mix of particles) against the
-global step's give the individual steps' own work, and its other steps the cost of the mix of
-particles active in them (the blast's are dearer) and of the sparse steps themselves.
+time per update splits the gap between the update ratio and the step-time gain in two: the
+individual run's steps with every particle active (the global step's mix of particles) against
+the global step's, and its other steps against those. The second part is mostly the sparse
+steps' own costs, not the mix of particles active in them: timed by kind of work and of
+particle (docs/performance.md, 2026-12-25), a blast particle's density and force cost about
+what they cost in the global step, while the neighbour-consistent kick's collections and sums,
+the drifts of the cells read, the rebuilds and the limiter's wake-ups cost more per update in
+the sparse steps than in the full ones. The plain-kick run gives the consistent kick's part,
+and each run's task_times.txt the steps' thread time per update by kind of task (printed as a
+table: drifts, density and force loops, ghosts, kicks, time steps, the limiter, rebuilds, and
+the rest).
 
 Writes, in the work folder (default examples/SedovBlast_3D/compare_n<N>/):
   compare_time_steps.json   everything above, one object per run
@@ -57,6 +67,8 @@ PYTHON = "/usr/bin/python3"
 # The other limiters run beside the default (-P overrides).
 VARIANTS = {"wake4": "TimeIntegration:time_step_limiter_wake_up_ratio:4",
             "ratio2": "TimeIntegration:time_step_limiter_ratio:2"}
+# The individual steps with the plain KDK kick instead of the neighbour-consistent one.
+PLAIN_KICK = "TimeIntegration:neighbour_consistent_kick:0"
 
 
 def run(name, folder, ic, threads, kestrel, overrides):
@@ -86,6 +98,7 @@ def run(name, folder, ic, threads, kestrel, overrides):
     m = re.search(r"([0-9]+) tree rebuilds", finished)
     rebuilds = int(m.group(1)) if m else None
     steps = snap.read_timesteps(os.path.join(folder, "timesteps.txt"))
+    task_seconds = read_task_times(os.path.join(folder, "task_times.txt"))
     analysis = subprocess.run([PYTHON, os.path.join(HERE, "analyse.py"),
                                os.path.join(folder, "sedov_0001.hdf5"), "--no-plot",
                                "--output-dir", folder], check=True, capture_output=True, text=True)
@@ -105,7 +118,40 @@ def run(name, folder, ic, threads, kestrel, overrides):
             # The steps alone (timesteps.txt's wall_ms): without the start-up, the initial
             # density and force, the snapshots and statistics.txt, which both runs pay alike.
             "step_wall_s": float(steps["wall_ms"].sum()) / 1e3,
-            "interactions": int(steps["interactions"].sum()), "folder": folder, **norms}
+            "interactions": int(steps["interactions"].sum()), "folder": folder,
+            "task_seconds": task_seconds, **norms}
+
+
+def read_task_times(path):
+    """task_times.txt (written by kestrel at the end of a run): thread-seconds by kind."""
+    seconds = {}
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                continue
+            kind, _, sec, _ = line.split()
+            seconds[kind] = float(sec)
+    return seconds
+
+
+def print_task_costs(runs):
+    """The steps' thread time per update by kind of task (task_times.txt), for each run at the
+    largest thread count: where the individual steps' extra cost per update goes."""
+    top = max(r["threads"] for r in runs)
+    shown = [r for r in runs if r["threads"] == top and r["run"] in ("individual", "plainkick",
+                                                                     "global")]
+    kinds = [k for k in shown[0]["task_seconds"] if any(r["task_seconds"].get(k, 0) > 0
+                                                         for r in shown)]
+    print(f"\nthe steps' thread time per update, us, by kind of task ({top} threads; "
+          f"task_times.txt):")
+    print(f"{'kind':>24}" + "".join(f"{r['run']:>12}" for r in shown))
+    for k in kinds + ["all"]:
+        cells = []
+        for r in shown:
+            sec = (sum(r["task_seconds"].values()) if k == "all"
+                   else r["task_seconds"].get(k, 0.0))
+            cells.append(f"{1e6 * sec / r['particle_updates']:>12.3f}")
+        print(f"{k:>24}" + "".join(cells))
 
 
 def plot(runs, png):
@@ -149,6 +195,8 @@ def main():
     p.add_argument("--no-global", action="store_true", help="skip the global-step run")
     p.add_argument("--no-variants", action="store_true",
                    help="skip the runs with other limiters (wake4, ratio2)")
+    p.add_argument("--no-plain-kick", action="store_true",
+                   help="skip the run with TimeIntegration:neighbour_consistent_kick: false")
     p.add_argument("--energy-matched", action="store_true",
                    help="also run the global step with the blast energy that makes it end with "
                         "the individual-step run's total energy")
@@ -168,6 +216,9 @@ def main():
         for name, override in VARIANTS.items():
             runs.append(run(name, os.path.join(work, f"{name}_{max(threads)}threads"), ic,
                             max(threads), args.kestrel, [override]))
+    if not args.no_plain_kick:
+        runs.append(run("plainkick", os.path.join(work, f"plainkick_{max(threads)}threads"), ic,
+                        max(threads), args.kestrel, [PLAIN_KICK]))
     if not args.no_global:
         runs.append(run("global", os.path.join(work, f"global_{max(threads)}threads"), ic,
                         max(threads), args.kestrel, ["TimeIntegration:global_time_step:1"]))
@@ -217,9 +268,9 @@ def main():
               f"{ratio_interactions:.2f} x the interactions, {ratio_steps:.2f} x the steps' "
               f"wall time ({glob[0]['step_wall_s']:.1f} s against {ind['step_wall_s']:.1f} s)")
         # The steps' cost per update, and what makes the step-time gain smaller than the
-        # update ratio: the individual run's own work, seen in its steps with every particle
-        # active (the global step's mix of particles), and the mix of particles active in its
-        # other steps (docs/performance.md, 2026-12-24 late evening).
+        # update ratio: the individual run's steps with every particle active (the global
+        # step's mix of particles) against the global step's, and its other steps against
+        # those (mostly the sparse steps' own costs: docs/performance.md, 2026-12-25).
         cost = {"global_us": 1e6 * glob[0]["step_wall_s"] / glob[0]["particle_updates"],
                 "individual_us": 1e6 * ind["step_wall_s"] / ind["particle_updates"]}
         if ind["full_step_updates"] > 0:
@@ -231,8 +282,21 @@ def main():
                   f"{cost['individual_us']:.3f} us ({cost['individual_us'] / cost['global_us']:.2f}"
                   f" x); in the individual run's {ind['full_steps']} steps with every particle "
                   f"active {cost['individual_all_active_us']:.3f} us ({own:.2f} x the global "
-                  f"step's: its own work), and {mix:.2f} x that over all its steps (the mix of "
-                  f"particles active, and the sparse steps)")
+                  f"step's), and {mix:.2f} x that over all its steps (the sparse steps' own "
+                  f"costs, and the particles active in them)")
+        plain = [r for r in runs if r["run"] == "plainkick"]
+        if plain:
+            r = plain[0]
+            cost["plain_kick_us"] = 1e6 * r["step_wall_s"] / r["particle_updates"]
+            cost["consistent_kick_share"] = 1.0 - r["step_wall_s"] / ind["step_wall_s"]
+            print(f"with the plain kick (TimeIntegration:neighbour_consistent_kick: false): "
+                  f"{cost['plain_kick_us']:.3f} us per update "
+                  f"({cost['plain_kick_us'] / cost['global_us']:.2f} x the global step's), "
+                  f"{glob[0]['step_wall_s'] / r['step_wall_s']:.2f} x less step time than the "
+                  f"global step for {glob[0]['particle_updates'] / r['particle_updates']:.2f} x "
+                  f"fewer updates; the consistent kick takes "
+                  f"{100 * cost['consistent_kick_share']:.0f} % of the default's step time, "
+                  f"dE/E {ind['energy_change']:+.2e} with it against {r['energy_change']:+.2e}")
         for r in runs:
             r["global_over_individual"] = {"updates": ratio_updates, "wall": ratio_wall,
                                            "interactions": ratio_interactions,
@@ -245,6 +309,7 @@ def main():
                     "wall": glob[0]["wall_s"] / r["wall_s"]}
                 print(f"global / {r['run']}: {r['global_over_this']['updates']:.2f} x the "
                       f"particle updates, {r['global_over_this']['wall']:.2f} x the wall time")
+    print_task_costs(runs)
     matched = [r for r in runs if r["run"] == "matched"]
     if matched:
         m, ind = matched[0], one[max(threads)]

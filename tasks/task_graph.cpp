@@ -14,7 +14,7 @@
 namespace kestrel {
 
 namespace {
-// Seconds since the first call (the task dump's times).
+// Seconds from the first time point passed in to t (the task dump's times).
 double seconds_since_origin(std::chrono::steady_clock::time_point t) {
   static const auto origin = t;
   return std::chrono::duration<double>(t - origin).count();

@@ -20,7 +20,7 @@ using TaskId = std::int32_t;
 
 struct TaskTiming {
   int thread = -1;
-  double start = 0, end = 0;  // seconds since the start of the run
+  double start = 0, end = 0;  // seconds since the first task timed for a dump began
 };
 
 // The time the tasks of one or more graph runs took, by kind: the tasks run and their
@@ -87,8 +87,8 @@ class TaskGraph {
 
   // The time of the tasks of every run so far (clear() keeps it).
   const TaskTimes& times() const { return times_; }
-  // Whether run() times each task for times() (the default; about 50-100 ns a task on this
-  // machine's 2 cores, tools/benchmarks/task_graph_benchmark).
+  // Whether run() times each task for times() (the default; about 20-30 ns a task on this
+  // machine, tools/benchmarks/task_graph_benchmark, docs/performance.md).
   void set_timed(bool timed) { timed_ = timed; }
 
  private:

@@ -98,7 +98,7 @@ def run(name, folder, ic, threads, kestrel, overrides):
     m = re.search(r"([0-9]+) tree rebuilds", finished)
     rebuilds = int(m.group(1)) if m else None
     steps = snap.read_timesteps(os.path.join(folder, "timesteps.txt"))
-    task_seconds = read_task_times(os.path.join(folder, "task_times.txt"))
+    task_seconds = snap.read_task_times(os.path.join(folder, "task_times.txt"))
     analysis = subprocess.run([PYTHON, os.path.join(HERE, "analyse.py"),
                                os.path.join(folder, "sedov_0001.hdf5"), "--no-plot",
                                "--output-dir", folder], check=True, capture_output=True, text=True)
@@ -120,18 +120,6 @@ def run(name, folder, ic, threads, kestrel, overrides):
             "step_wall_s": float(steps["wall_ms"].sum()) / 1e3,
             "interactions": int(steps["interactions"].sum()), "folder": folder,
             "task_seconds": task_seconds, **norms}
-
-
-def read_task_times(path):
-    """task_times.txt (written by kestrel at the end of a run): thread-seconds by kind."""
-    seconds = {}
-    with open(path) as f:
-        for line in f:
-            if line.startswith("#") or not line.strip():
-                continue
-            kind, _, sec, _ = line.split()
-            seconds[kind] = float(sec)
-    return seconds
 
 
 def print_task_costs(runs):

@@ -213,6 +213,19 @@ def read_timesteps(filename):
     return {n: data[:, i] for i, n in enumerate(names)}
 
 
+def read_task_times(filename):
+    """task_times.txt as a dict kind -> thread-seconds (the lines `kind tasks seconds share`,
+    the rebuilds and the rest included; '#' lines are the header)."""
+    seconds = {}
+    with open(filename) as f:
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                continue
+            kind, _, sec, _ = line.split()
+            seconds[kind] = float(sec)
+    return seconds
+
+
 def radial_offsets(coordinates, centre, box_size=None, dimension=3, periodic=True):
     """Offsets of particles from a centre (nearest periodic image when periodic), (N, dimension)."""
     d = np.asarray(coordinates, dtype=np.float64)[:, :dimension] - np.asarray(centre)[:dimension]

@@ -217,6 +217,7 @@ const SectionEntry section_entries[] = {
        s.optional("h_max", h.h_max, Range::positive());
        s.optional("h_min_ratio", h.h_min_ratio, Range::non_negative());
        s.optional("h_tolerance", h.h_tolerance, Range{0.0, 0.1, false, true});
+       s.optional("h_tolerance_linearised", h.h_tolerance_linearised, Range::between(0.0, 0.1));
        s.optional("max_ghost_iterations", h.max_ghost_iterations, Range::at_least(1));
        s.optional("max_volume_change", h.max_volume_change, Range{1.0, 1e30, false, true});
        s.optional("viscosity_alpha", h.viscosity_alpha, Range::non_negative());

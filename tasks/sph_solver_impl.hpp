@@ -1125,7 +1125,8 @@ class SphSolverImpl final : public HydroSolver {
   }
 
   // The density loop of the cell's active particles, each iterated to its h: Newton-Raphson
-  // on ln h, re-running the density loop until the step is below SPH:h_tolerance.
+  // on ln h, re-running the density loop until the step is below SPH:h_tolerance, or taking a
+  // step below SPH:h_tolerance_linearised without one (iterate_smoothing_length).
   // In a leaf with several active particles, the entries of its list that any of them may
   // need in this step (collected for a support up to its planned radius or its own, or
   // recorded for the force) are found once against the leaf's box (NearEntries), and each
@@ -1213,7 +1214,21 @@ class SphSolverImpl final : public HydroSolver {
           return;
         }
       }
-      if (std::abs(h_new - h) < sp.h_tolerance * h) return;
+      const double step = std::abs(h_new - h);
+      if (step < sp.h_tolerance * h) return;
+      // A small step is taken without another sum: rho follows h to first order, so the two
+      // agree to about (dh/h)^2 (1e-6 at the default 1e-3, closer than a converged iteration
+      // leaves them); the other sums (div v, curl v, the Laplacian of u, drho/dh) stay those
+      // at the last h, less than h_tolerance_linearised away. With individual steps a
+      // particle's first guess comes from further back: in the 64^3 Sedov blast 26 % of the
+      // updates took a second sum for a first step between 1e-4 and 1e-3 (the global step:
+      // 0.35 %), and the density tasks took 9-13 % less time without it, for the same L1
+      // norms and energy to 3-4 digits (docs/physics.md, docs/performance.md).
+      if (step < sp.h_tolerance_linearised * h) {
+        fields_.rho[i] += fields_.drho_dh[i] * (h_new - h);
+        gas_.h[i] = h_new;
+        return;
+      }
       gas_.h[i] = h_new;
       compute_particle_density(c, leaf, i, candidates, entries);
     }

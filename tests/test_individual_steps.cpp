@@ -165,7 +165,10 @@ Reference brute_force_active(const GasParticles& g, const std::vector<double>& h
 // neighbour read where it was, not where it is, shows.
 TEST(IndividualSteps, PopulationsStepInTheirOwnBinsAndActiveStepsMatchBruteForce) {
   GasParticles gas = two_temperature_box(12, 100.0, 1.0, 0.0, {2.0, -1.5, 1.0});
-  const SphSolverSettings s = box_settings(false, 16);
+  SphSolverSettings s = box_settings(false, 16);
+  // Every Newton step on h sums again, so that rho is the summation at the final h, to
+  // round-off (the linearised steps' rho: the next test).
+  s.sph.h_tolerance_linearised = 0.0;
   auto solver = make_sph_solver(gas, s);
   solver->initialise();
   const SphFields& f = solver->fields();
@@ -265,6 +268,43 @@ TEST(IndividualSteps, PopulationsStepInTheirOwnBinsAndActiveStepsMatchBruteForce
   std::printf("%d steps, %llu updates (%.3f of N x steps)\n", steps,
               static_cast<unsigned long long>(updates), fraction);
   EXPECT_LT(fraction, 0.75);
+}
+
+// The same box with the default SPH:h_tolerance_linearised: a Newton step on h below it is
+// taken without another density sum, rho following h to first order. Each active particle's
+// rho then differs from the summation at its h by the step's second-order term only: at
+// most 1e-5 of rho for steps below 1e-3 (measured 2026-12-25: at most 5.3e-7, in the 1,040
+// of the 1,872 active densities of three steps that came from such a step), and some do (or
+// the test could not fail).
+TEST(IndividualSteps, LinearisedSmoothingLengthStepsKeepRhoToSecondOrder) {
+  GasParticles gas = two_temperature_box(12, 100.0, 1.0, 0.0, {2.0, -1.5, 1.0});
+  const SphSolverSettings s = box_settings(false, 16);
+  ASSERT_GT(s.sph.h_tolerance_linearised, s.sph.h_tolerance);
+  auto solver = make_sph_solver(gas, s);
+  solver->initialise();
+  const SphFields& f = solver->fields();
+  double largest = 0.0;
+  int linearised = 0, checked = 0;
+  for (int step = 1; step <= 3; ++step) {
+    const IntegerTime next = solver->next_end();
+    std::vector<char> active(gas.size());
+    for (std::size_t i = 0; i < gas.size(); ++i) active[i] = f.ti_end[i] == next;
+    solver->step(step);
+    GasParticles now;
+    solver->predict(now_of(*solver, s), now);
+    const Reference r = brute_force_active(now, gas.h, f, active, s);
+    for (std::size_t i = 0; i < gas.size(); ++i) {
+      if (!active[i]) continue;
+      const double error = std::abs(f.rho[i] - r.rho[i]) / r.rho[i];
+      largest = std::max(largest, error);
+      linearised += error > 1e-12 ? 1 : 0;
+      ++checked;
+    }
+  }
+  std::printf("MEASURED %d of %d active densities from a linearised step, largest relative "
+              "difference %.3g\n", linearised, checked, largest);
+  EXPECT_GT(linearised, 0);
+  EXPECT_LT(largest, 1e-5);
 }
 
 // A hot sphere in a cold box (sound speeds differ by 30): after every step, no particle that

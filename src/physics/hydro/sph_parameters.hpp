@@ -28,6 +28,9 @@ struct SphParameters {
   double h_max = std::numeric_limits<double>::max();
   double h_min_ratio = 0.0;        // h_min = h_min_ratio * softening (with gravity)
   double h_tolerance = 1e-4;       // |dh|/h at which the ghost stops iterating
+  // |dh|/h below which a Newton step on h is taken without another density sum, rho moving
+  // with it to first order (docs/physics.md); 0: every step sums again.
+  double h_tolerance_linearised = 1e-3;
   int max_ghost_iterations = 30;
   double max_volume_change = 1.4;  // h-change limit on the time step: (h'/h)^nu per step
   // classic: the fixed Monaghan (1992) alpha and beta (defaults 1 and 2).

@@ -1222,7 +1222,7 @@ class SphSolverImpl final : public HydroSolver {
       // at the last h, less than h_tolerance_linearised away. With individual steps a
       // particle's first guess comes from further back: in the 64^3 Sedov blast 26 % of the
       // updates took a second sum for a first step between 1e-4 and 1e-3 (the global step:
-      // 0.35 %), and the density tasks took 9-13 % less time without it, for the same L1
+      // 0.35 %), and the density tasks took about 10 % less time without it, for the same L1
       // norms and energy to 3-4 digits (docs/physics.md, docs/performance.md).
       if (step < sp.h_tolerance_linearised * h) {
         fields_.rho[i] += fields_.drho_dh[i] * (h_new - h);

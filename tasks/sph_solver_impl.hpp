@@ -1199,7 +1199,9 @@ class SphSolverImpl final : public HydroSolver {
       const double h = gas_.h[i];
       double h_new = newton_smoothing_length(h, fields_.rho[i], fields_.drho_dh[i],
                                              gas_.mass[i], sp.resolution_eta, nu);
+      bool held = false;  // the step wanted more than h_max or the cap allow
       if (h_new >= sp.h_max) {
+        held = true;
         h_new = sp.h_max;
         if (h >= sp.h_max) {
           report.warnings.push_back(describe(i, c) + ": h reached SPH:h_max = " +
@@ -1208,6 +1210,7 @@ class SphSolverImpl final : public HydroSolver {
         }
       }
       if (h_new > cap) {
+        held = true;
         h_new = cap;
         if (h >= cap) {  // the tree was planned for smaller h: rebuild next step
           report.tree_limited = true;
@@ -1223,8 +1226,10 @@ class SphSolverImpl final : public HydroSolver {
       // particle's first guess comes from further back: in the 64^3 Sedov blast 26 % of the
       // updates took a second sum for a first step between 1e-4 and 1e-3 (the global step:
       // 0.35 %), and the density tasks took about 10 % less time without it, for the same L1
-      // norms and energy to 3-4 digits (docs/physics.md, docs/performance.md).
-      if (step < sp.h_tolerance_linearised * h) {
+      // norms and energy to 3-4 digits (docs/physics.md, docs/performance.md). A step held
+      // at h_max or the cap sums again, so that the next iteration warns or asks for the
+      // rebuild as before.
+      if (!held && step < sp.h_tolerance_linearised * h) {
         fields_.rho[i] += fields_.drho_dh[i] * (h_new - h);
         gas_.h[i] = h_new;
         return;

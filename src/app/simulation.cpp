@@ -99,7 +99,12 @@ std::string write_task_times(const std::filesystem::path& file, const TaskTimes&
                     total > 0 ? p.seconds / total : 0.0);
       out << buf;
     }
-    if (!out) throw std::runtime_error(partial.string() + ": cannot write the task times");
+    out.close();  // the last buffered bytes are written here: checked below with the rest
+    if (!out) {
+      std::error_code ignored;  // no half-written file left behind, as for the snapshots
+      std::filesystem::remove(partial, ignored);
+      throw std::runtime_error(partial.string() + ": cannot write the task times");
+    }
   }
   std::filesystem::rename(partial, file);
   std::sort(parts.begin(), parts.end(),

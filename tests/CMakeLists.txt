@@ -38,3 +38,23 @@ list(SORT kestrel_test_fragments)
 foreach(fragment IN LISTS kestrel_test_fragments)
   include(${fragment})
 endforeach()
+
+# The longest tests first. `ctest -j` starts tests in descending COST, and a fresh build
+# folder (CI's) has no timings of its own to go by. In the order of this list the three gtest
+# suites below started last in the sanitizer suite, and ran on while the other core waited.
+# The costs are the seconds measured on this 2-core machine (2026-12-25, docs/performance.md,
+# "Test suites"), under the sanitizers or in Release.
+if(KESTREL_SANITIZE)
+  set(kestrel_test_costs test_gravity 82 test_individual_steps 59 test_sph_engine 45
+                         tools_sedov_compare_time_steps 15 scene_sedov_3d 14)
+else()
+  set(kestrel_test_costs python_gravity_scenes 37 test_individual_steps 12
+                         scene_hernquist_3d 12 scene_plummer_3d 11 scene_evrard_3d 10
+                         python_reference_solutions 10)
+endif()
+while(kestrel_test_costs)
+  list(POP_FRONT kestrel_test_costs test cost)
+  if(TEST ${test})
+    set_tests_properties(${test} PROPERTIES COST ${cost})
+  endif()
+endwhile()

@@ -1364,6 +1364,17 @@ class SphSolverImpl final : public HydroSolver {
     thread_local NeighbourCandidates kick_pairs;
     for (std::int32_t l = cell.leaf_begin; l < cell.leaf_end; ++l) {
       const Leaf& leaf = leaves[l];
+      // The neighbour-consistent kick: the shortest step among the active particles of the
+      // leaves in this leaf's neighbour list. An active particle whose step is not longer
+      // has no pairs to correct (shorter_step_leaf below admits none of its leaves), so its
+      // walk skips the collection: 23 % of the walks in the 64^3 Sedov blast, and the force
+      // tasks 5 % less time (docs/performance.md, 2026-12-25, midday). The same test
+      // per particle, over its listed entries, skipped 9 % more and cost more than that.
+      double shortest_nearby = INFINITY;
+      if (consistent_kick_ && leaf_active_[l])
+        for (const LeafNeighbour& nb : tree_.leaf_neighbours(leaf))
+          if (leaf_active_[nb.leaf])
+            shortest_nearby = std::min(shortest_nearby, leaf_shortest_step_[nb.leaf]);
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         if (!is_active(i)) continue;
@@ -1390,13 +1401,14 @@ class SphSolverImpl final : public HydroSolver {
         // (whose pairs its neighbours took during the step; outside both current supports a
         // pair adds no force now, so the force's own sum keeps to those).
         const IntegerTime step_i = ti_end[i] - ti_begin[i];
-        const bool correct_kick = corrects_kick(i);
         const auto step = static_cast<double>(step_i);
+        const bool correct_kick = corrects_kick(i) && shortest_nearby < step;
         const double seen_squared = correct_kick ? seen_support_squared(i) : 0.0;
         const Reach seen_reach{std::max(pi.H_squared, seen_squared), support_squared};
         auto shorter_step_leaf = [&](std::int32_t n) {
           return leaf_active_[n] && leaf_shortest_step_[n] < step;
         };
+        kick_pairs.size = 0;
         auto gather = [&]<class Sum>(auto&& pair) {
           return correct_kick
                      ? gather_particle_and_collect<Sum>(

@@ -1368,7 +1368,7 @@ class SphSolverImpl final : public HydroSolver {
       // leaves in this leaf's neighbour list. An active particle whose step is not longer
       // has no pairs to correct (shorter_step_leaf below admits none of its leaves), so its
       // walk skips the collection: 23 % of the walks in the 64^3 Sedov blast, and the force
-      // tasks 5-7 % less time (docs/performance.md, 2026-12-25, midday). The same test
+      // tasks 1-7 % less time (docs/performance.md, 2026-12-25, midday). The same test
       // per particle, over its listed entries, skipped 9 % more and cost more than that.
       double shortest_nearby = INFINITY;
       if (consistent_kick_ && leaf_active_[l])

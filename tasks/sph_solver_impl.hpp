@@ -1373,8 +1373,7 @@ class SphSolverImpl final : public HydroSolver {
       double shortest_nearby = INFINITY;
       if (consistent_kick_ && leaf_active_[l])
         for (const LeafNeighbour& nb : tree_.leaf_neighbours(leaf))
-          if (leaf_active_[nb.leaf])
-            shortest_nearby = std::min(shortest_nearby, leaf_shortest_step_[nb.leaf]);
+          shortest_nearby = std::min(shortest_nearby, active_shortest_step(nb.leaf));
       for (std::int32_t ii = leaf.begin; ii < leaf.end; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         if (!is_active(i)) continue;
@@ -1405,10 +1404,7 @@ class SphSolverImpl final : public HydroSolver {
         const bool correct_kick = corrects_kick(i) && shortest_nearby < step;
         const double seen_squared = correct_kick ? seen_support_squared(i) : 0.0;
         const Reach seen_reach{std::max(pi.H_squared, seen_squared), support_squared};
-        auto shorter_step_leaf = [&](std::int32_t n) {
-          return leaf_active_[n] && leaf_shortest_step_[n] < step;
-        };
-        kick_pairs.size = 0;
+        auto shorter_step_leaf = [&](std::int32_t n) { return active_shortest_step(n) < step; };
         auto gather = [&]<class Sum>(auto&& pair) {
           return correct_kick
                      ? gather_particle_and_collect<Sum>(
@@ -1486,6 +1482,12 @@ class SphSolverImpl final : public HydroSolver {
   // density loop too, which the entries its density walk records must cover.
   bool corrects_kick(std::size_t i) const {
     return consistent_kick_ && fields_.ti_end[i] > fields_.ti_begin[i];
+  }
+
+  // The shortest step among leaf n's particles active now (infinite if none is): what the
+  // kick correction's search admits a leaf by, and the force task's skip tests.
+  double active_shortest_step(std::int32_t n) const {
+    return leaf_active_[n] ? leaf_shortest_step_[n] : INFINITY;
   }
 
   double seen_support_squared(std::size_t i) const {
